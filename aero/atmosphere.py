@@ -97,3 +97,13 @@ def eas_from_mach(mach, altitude_m, a0=A0_THESIS):
     """
     _, p, _, _ = isa(altitude_m)
     return a0 * np.asarray(mach, dtype=float) * np.sqrt(p / P0)
+
+
+def prandtl_glauert_factor(mach):
+    """Prandtl-Glauert compressibility factor 1 / sqrt(1 - M^2) (-) of the subsonic Mach number
+    ``mach``: linearised subsonic lift and moment coefficients are the incompressible ones times
+    this factor (thin airfoil, attached flow). Raises AeroInputError outside 0 <= M < 1."""
+    M = float(mach)
+    if not (np.isfinite(M) and 0.0 <= M < 1.0):
+        raise AeroInputError(f"mach: Prandtl-Glauert needs 0 <= M < 1, got {mach!r}")
+    return 1.0 / np.sqrt(1.0 - M * M)

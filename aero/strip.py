@@ -189,10 +189,8 @@ class StripTheory:
         self.arm_mid = (g.ref_fraction - 0.5) * g.chord
 
     # ------------------------------------------------------------- nonlinear steady
-    def strip_loads(self, v_rel_G, rho, w_slope=None, flap_deflection=None) -> StripLoads:
-        """Loads (S,3) about the strip reference points for the air velocity relative to the
-        section ``v_rel_G`` (S,3) m/s at the reference axis, density rho, optional pitch rate
-        ``w_slope`` (S,) 1/s and flap deflection (S,) rad (TE down positive)."""
+    def _in_plane_flow(self, v_rel_G, rho, w_slope=None):
+        """Checked in-plane kinematics of the strips: (vc, vn, |v_p|, v_p (S,3), e_L (S,3), q)."""
         g = self.geo
         v = np.asarray(v_rel_G, float)
         if v.shape != (self.n_strips, 3) or not np.all(np.isfinite(v)):
@@ -204,21 +202,49 @@ class StripTheory:
         if w_slope is not None:
             vn = vn + self.xi_rn * np.asarray(w_slope, float)
         vp2 = vc ** 2 + vn ** 2
-        alpha = np.arctan2(vn, vc)
-        d = np.zeros(self.n_strips) if flap_deflection is None else np.asarray(flap_deflection, float)
-        q = 0.5 * rho * vp2
-        Lp = q * g.chord * self.lift_slope * (alpha - self.alpha0 + self.flap_effectiveness * d)
         vp = vc[:, None] * g.e_chord_G + vn[:, None] * g.e_normal_G
         nv = np.sqrt(vp2)
         e_L = np.where(nv[:, None] > 0, np.cross(vp, g.e_span_G) / np.maximum(nv, 1e-300)[:, None],
                        g.e_normal_G)
-        e_D = vp / np.maximum(nv, 1e-300)[:, None]              # profile drag along the in-plane flow
-        F = (Lp * g.width)[:, None] * e_L + (q * g.chord * self.cd0 * g.width)[:, None] * e_D
+        return vc, vn, nv, vp, e_L, 0.5 * rho * vp2
+
+    def _section_loads(self, lift_per_width, cm, drag_per_width, e_L, e_D):
+        """Loads about the reference points from lift (N/m, at the aerodynamic centre, along e_L),
+        cm about the aerodynamic centre (already times q c^2, N m / m) and drag (N/m along e_D)."""
+        g = self.geo
+        F = (lift_per_width * g.width)[:, None] * e_L + (drag_per_width * g.width)[:, None] * e_D
         arm = (-self.arm_ac)[:, None] * g.e_chord_G            # ac relative to the ref point
-        Mo = np.cross(arm, F) + ((q * g.chord ** 2 * (self.cm0 + self.flap_cm * d)) * g.width)[:, None] * g.e_span_G
+        Mo = np.cross(arm, F) + (cm * g.width)[:, None] * g.e_span_G
+        return F, Mo
+
+    def strip_loads(self, v_rel_G, rho, w_slope=None, flap_deflection=None) -> StripLoads:
+        """Loads (S,3) about the strip reference points for the air velocity relative to the
+        section ``v_rel_G`` (S,3) m/s at the reference axis, density rho, optional pitch rate
+        ``w_slope`` (S,) 1/s and flap deflection (S,) rad (TE down positive)."""
+        g = self.geo
+        vc, vn, nv, vp, e_L, q = self._in_plane_flow(v_rel_G, rho, w_slope)
+        alpha = np.arctan2(vn, vc)
+        d = np.zeros(self.n_strips) if flap_deflection is None else np.asarray(flap_deflection, float)
+        Lp = q * g.chord * self.lift_slope * (alpha - self.alpha0 + self.flap_effectiveness * d)
+        e_D = vp / np.maximum(nv, 1e-300)[:, None]              # profile drag along the in-plane flow
+        F, Mo = self._section_loads(Lp, q * g.chord ** 2 * (self.cm0 + self.flap_cm * d), q * g.chord * self.cd0,
+                                    e_L, e_D)
         if self.added_mass and w_slope is not None:
             # the steady part of the non-circulatory moment: pitch damping -pi rho b^3 V w_slope / 2
             Mo = Mo - ((np.pi * rho * self.b ** 3 * nv / 2 * np.asarray(w_slope, float)) * g.width)[:, None] * g.e_span_G
+        return StripLoads(F, Mo)
+
+    def airfoil_increments(self, v_rel_G, rho, flap_deflection=None) -> StripLoads:
+        """The airfoil-table terms a flat vortex lattice without a control surface lacks: the
+        camber moment cm0 and the flap lift (lift slope x flap_effectiveness x delta, at the
+        aerodynamic centre) and moment (flap_cm x delta), from the in-plane dynamic pressure.
+        Loads (S,3) about the strip reference points (the VLM's section corrections)."""
+        g = self.geo
+        _, _, nv, vp, e_L, q = self._in_plane_flow(v_rel_G, rho)
+        d = np.zeros(self.n_strips) if flap_deflection is None else np.asarray(flap_deflection, float)
+        F, Mo = self._section_loads(q * g.chord * self.lift_slope * self.flap_effectiveness * d,
+                                    q * g.chord ** 2 * (self.cm0 + self.flap_cm * d), np.zeros(self.n_strips),
+                                    e_L, e_L)
         return StripLoads(F, Mo)
 
     def at_geometry(self, ref_G, e_chord_G, e_normal_G):

@@ -57,13 +57,16 @@ def nonlinear_strip_model(provider):
 
 
 def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=4, mirror_plane=None, cd0=0.0,
-                        flap_hinge_chord=None, flap_strips=None, chord_spacing="uniform"):
+                        flap_hinge_chord=None, flap_strips=None, chord_spacing="uniform", airfoil=None):
     """Nonlinear steady VLM loads for AeroCoupling(steady_model=...): the lattice is rebuilt on
     the deformed member at every evaluation (node positions and section frames), the onset
     velocity at each collocation point is the air velocity minus the rigid motion of its strip
     (v + omega x r), the flap is a control surface (hinge at flap_hinge_chord, strips where
     flap_strips is true) deflected by the coupling's flap_deflection, and a profile drag cd0 acts
-    along the in-plane flow of each strip. Loads are returned about the element midpoints."""
+    along the in-plane flow of each strip. Loads are returned about the element midpoints.
+    airfoil: optional strip-theory provider of make_operator (the [aero.strip] section data):
+    its camber moment cm0 and its table flap derivatives are added per strip
+    (StripTheory.airfoil_increments) and the lattice then has no control surface."""
     from aero.lattice import ControlSurface, build_lattice_from_sections
     from aero.vlm_steady import solve_steady
     from aero.errors import AeroInputError
@@ -72,7 +75,10 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=4, mirro
     ref_fraction = np.broadcast_to(np.asarray(ref_fraction, dtype=float), (n_nodes,)).copy()
     controls = ()
     flap_strips = None if flap_strips is None else np.asarray(flap_strips, bool)
-    if flap_hinge_chord is not None and flap_strips is not None and np.any(flap_strips):
+    theory = None if airfoil is None else getattr(airfoil, "model", None)
+    if airfoil is not None and theory is None:
+        raise InputError("aero.strip", "VLM airfoil corrections need a strip-theory operator")
+    if theory is None and flap_hinge_chord is not None and flap_strips is not None and np.any(flap_strips):
         idx = np.nonzero(flap_strips)[0]
         controls = (ControlSurface("flap", float(flap_hinge_chord), (int(idx[0]), int(idx[-1]) + 1)),)
     chord_strip = 0.5 * (chord[:-1] + chord[1:])
@@ -105,6 +111,11 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=4, mirro
             v_in = np.einsum("ij,ij->i", V_rel, c)[:, None] * c + np.einsum("ij,ij->i", V_rel, n)[:, None] * n
             speed = np.linalg.norm(v_in, axis=1)
             F += (0.5 * coupling.flow.density * speed * chord_strip * cd0 * lat.strip_width)[:, None] * v_in
+        if theory is not None:
+            extra = theory.at_geometry(frames.r_G, frames.chord_G, frames.normal_G).airfoil_increments(
+                V_rel, coupling.flow.density, coupling.flap_deflection)
+            F += extra.force_G
+            M += extra.moment_G
         return F, M
 
     return steady

@@ -32,6 +32,9 @@ STRIP = Table("Strip-theory section data (thin airfoil, per strip).", (
     Field("cd0", "number", 0.0, "-", "profile drag coefficient (nonlinear steady loads of free flight)", ge=0),
     Field("flap_effectiveness", "number", 0.0, "-", "lift per rad of flap / lift per rad of incidence", ge=0),
     Field("flap_cm", "number", 0.0, "1/rad", "pitching-moment coefficient per rad of flap"),
+    Field("compressibility", "string", "none", description="'prandtl_glauert': lift slope, cm0 and flap cm of "
+          "each free-flight condition times 1/sqrt(1 - M^2) (M of the condition); 'none': incompressible",
+          choices=("none", "prandtl_glauert")),
 ))
 
 VLM = Table("Vortex-lattice settings (continuous-time state space with wake states).", (
@@ -151,6 +154,9 @@ def build_coupling(case, kind, elements=None, root_angle_deg=0.0, speed=None, vl
     model = build_model(spec)
     if kind == "strip":
         options = dict(aero["strip"])
+        if options.pop("compressibility") != "none":
+            raise InputError("aero.strip.compressibility", "compressibility needs a Mach number: it applies to "
+                             "free-flight conditions ([[flight.conditions]]) only; set it to 'none' here")
     else:
         options = {**aero["vlm"], **(vlm_overrides or {})}
         if aero["mirror_plane"] != "none":

@@ -88,6 +88,10 @@ class FlightMode:
     content: np.ndarray
 
 
+PHUGOID_FORWARD = 0.25     # least forward-speed share of the kinetic energy of a phugoid
+SHORT_PERIOD_PITCH = 0.01  # least pitch share of the kinetic energy of a short period (a light wing pitches with little energy)
+
+
 class FreeFlight:
     """Trim and free-flight linearisation of an AeroCoupling whose model has a free body
     (RigidBodySpec, symmetric_half for a half model). propulsors: list of Propulsor; flap_strips:
@@ -281,7 +285,8 @@ class FreeFlight:
         plunge, pitch x reference_length) in the mass metric, as fractions of its kinetic
         energy. Flight modes are those with content > 0.5; the phugoid is the slowest of them
         with forward-speed content, the short period the slowest remaining one dominated by
-        plunge and pitch."""
+        plunge and pitch with a pitch content of at least SHORT_PERIOD_PITCH (a plunge-only
+        mode is not a classical short period: then None)."""
         lam, Z = system.eigen()
         n = system.n_q
         R = self.rigid_body_modes(system)
@@ -293,7 +298,9 @@ class FreeFlight:
         poles = np.linalg.eigvals(system.A[2 * n:, 2 * n:]) if system.A.shape[0] > 2 * n else np.zeros(0)
         modes = []
         for j in np.nonzero(lam.imag >= -1e-9)[0]:
-            if abs(lam[j]) < 1e-4 or (max_frequency is not None and abs(lam[j]) > max_frequency):
+            # |lambda| < 1e-3: the neutral translations (exactly zero analytically; finite-difference
+            # aerodynamic Jacobians, e.g. of the rebuilt VLM lattice, leave them at ~1e-4)
+            if abs(lam[j]) < 1e-3 or (max_frequency is not None and abs(lam[j]) > max_frequency):
                 continue
             if poles.size and np.min(np.abs(poles - lam[j])) < 0.05 * abs(lam[j]):
                 continue
@@ -307,15 +314,21 @@ class FreeFlight:
         rigid = [(l, c) for l, c in modes if c.sum() > 0.5]
         phugoid = short = None
         osc = [m for m in rigid if m[0].imag > 1e-3 * abs(m[0])]
-        cands = sorted([m for m in osc if m[1][0] > 0.1], key=lambda m: abs(m[0]))
+        cands = sorted([m for m in osc if m[1][0] >= PHUGOID_FORWARD], key=lambda m: abs(m[0]))
         if cands:
             phugoid = _mode("phugoid", *cands[0])
         rest = [m for m in rigid if phugoid is None or m[0] != phugoid.eigenvalue]
-        cands = sorted([m for m in rest if m[1][1] + m[1][2] > m[1][0] and m[0].imag > 1e-3 * abs(m[0])],
-                       key=lambda m: abs(m[0]))
+        cands = sorted([m for m in rest if m[1][1] + m[1][2] > m[1][0] and m[1][2] >= SHORT_PERIOD_PITCH
+                        and m[0].imag > 1e-3 * abs(m[0])], key=lambda m: abs(m[0]))
         if cands:
             short = _mode("short_period", *cands[0])
-        self.short_period_real_pair = None
+        self.short_period_real_pair = self.phugoid_real_pair = None
+        if phugoid is None:
+            # an overdamped phugoid: the two slowest real rigid modes dominated by forward speed
+            real = sorted([m for m in rigid if abs(m[0].imag) <= 1e-3 * abs(m[0]) and m[1][0] > m[1][1] + m[1][2]],
+                          key=lambda m: abs(m[0]))[:2]
+            if len(real) == 2:
+                self.phugoid_real_pair = [float(real[0][0].real), float(real[1][0].real)]
         if short is None:
             # an overdamped short period: the two slowest real rigid modes dominated by pitch/plunge
             real = sorted([m for m in rest if abs(m[0].imag) <= 1e-3 * abs(m[0]) and m[1][1] + m[1][2] > m[1][0]],

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aero.atmosphere import isa, eas_to_tas
+from aero.atmosphere import isa, eas_to_tas, prandtl_glauert_factor
 
 from .case import Field, Table, REQUIRED, register_table, register_analysis, TOP_LEVEL, ANALYSIS_TYPES
 from .runners import register_runner, RUNNERS
@@ -18,7 +18,7 @@ from .aeroelastic_case import aero_distribution
 from .flight import FreeFlight, Propulsor, TrimSettings
 from .static import StaticSettings
 from .errors import InputError, SolverError
-from . import plots
+from . import plots, stability_plots
 
 PROPULSOR = Table("Propulsor: thrust (a trim variable, equal for all) following the structure.", (
     Field("member", "string", REQUIRED, description="member carrying it"),
@@ -36,6 +36,8 @@ CONDITION = Table("One flight condition.", (
     Field("density", "number", None, "kg/m^3", "air density (overrides the ISA value)", gt=0),
     Field("point_masses", "number_map", None, "kg", "point-mass name = mass for this condition (payload)", gt=0),
     Field("flight_path_deg", "number", 0.0, "deg", "flight-path angle"),
+    Field("mach", "number", None, "-", "Mach number for [aero.strip] compressibility (default: TAS / ISA speed "
+          "of sound at `altitude`)", ge=0, lt=1),
 ))
 
 TRIM = Table("Trim settings.", (
@@ -57,6 +59,9 @@ FLIGHT = Table("Free flight: gravity, conditions, propulsors, flap, trim.", (
     Field("flap_range", "numbers", None, "m", "[s_start, s_end] arc-length range of the strips with the flap "
           "(default: the whole member)", ge=0),
     Field("flap_hinge_chord", "number", 0.75, "-", "flap hinge, chord fraction aft of the leading edge (VLM)", gt=0, lt=1),
+    Field("vlm_airfoil_corrections", "bool", False, description="VLM free flight: add the [aero.strip] camber "
+          "moment cm0 and the table flap derivatives (flap_effectiveness, flap_cm) as section loads, the flap "
+          "then is not a lattice control surface (like with like against strip references)"),
     Field("conditions", "array", REQUIRED, description="[[flight.conditions]]", table=CONDITION),
     Field("propulsors", "array", [], description="[[flight.propulsors]]", table=PROPULSOR),
     Field("trim", "table", {}, description="[flight.trim]", table=TRIM),
@@ -92,6 +97,31 @@ def condition_flow(flight, condition):
     return float(V), float(rho)
 
 
+def condition_mach(flight, condition):
+    """Mach number of a flight condition: its `mach`, else TAS / ISA speed of sound at its altitude."""
+    if condition.get("mach") is not None:
+        return float(condition["mach"])
+    V, _ = condition_flow(flight, condition)
+    return V / isa(condition["altitude"])[3]
+
+
+def strip_options(aero, flight, condition, compressible=True):
+    """[aero.strip] options for make_operator at a flight condition: with compressibility
+    'prandtl_glauert' the circulatory lift slope, cm0 and flap cm are scaled by 1/sqrt(1 - M^2)
+    (the flap lift follows the lift slope: flap_effectiveness is relative to it). compressible=False:
+    the incompressible data (the VLM's section corrections: the lattice is incompressible)."""
+    options = dict(aero["strip"])
+    if options.pop("compressibility") == "prandtl_glauert" and compressible:
+        M = condition_mach(flight, condition)
+        if M >= 1.0:
+            raise InputError(f"flight.conditions.{condition['name']}.mach",
+                             f"Prandtl-Glauert needs a subsonic Mach number, got {M:.3f}")
+        f = prandtl_glauert_factor(M)
+        for key in ("lift_slope", "cm0", "flap_cm"):
+            options[key] = options[key] * f
+    return options
+
+
 def build_free_flight(case, condition, stiffness_factor=None, kind="strip"):
     """FreeFlight of the case's aircraft at a flight condition (payload overrides applied)."""
     flight = case.data.get("flight")
@@ -120,14 +150,18 @@ def build_free_flight(case, condition, stiffness_factor=None, kind="strip"):
         mask = (s_mid >= lo) & (s_mid <= hi)
     mirror = aero["mirror_plane"] if aero["mirror_plane"] != "none" else None
     if kind == "strip":
-        provider = make_operator(model, member, "strip", chord, ref, **aero["strip"])
+        provider = make_operator(model, member, "strip", chord, ref, **strip_options(aero, flight, condition))
         steady = nonlinear_strip_model(provider)
     else:
         vlm = dict(aero["vlm"])
         provider = make_operator(model, member, "vlm", chord, ref, mirror_plane=mirror, **vlm)
+        airfoil = None
+        if flight["vlm_airfoil_corrections"]:
+            airfoil = make_operator(model, member, "strip", chord, ref,
+                                    **strip_options(aero, flight, condition, compressible=False))
         steady = nonlinear_vlm_model(model, member, chord, ref, n_chordwise=vlm["n_chordwise"], mirror_plane=mirror,
                                      cd0=aero["strip"]["cd0"], flap_hinge_chord=flight["flap_hinge_chord"],
-                                     flap_strips=mask, chord_spacing=vlm["chord_spacing"])
+                                     flap_strips=mask, chord_spacing=vlm["chord_spacing"], airfoil=airfoil)
     V, rho = condition_flow(flight, condition)
     cp = AeroCoupling(model, member, FlowCondition(V, rho), provider, steady_model=steady)
     cp.chord = float(np.mean(chord))
@@ -160,11 +194,15 @@ def _pair(mode):
     return None if mode is None else [mode.eigenvalue.real, mode.eigenvalue.imag]
 
 
-def flight_point(case, condition, analysis, stiffness_factor=None, kind="strip"):
-    """Trim + linearisation + identified modes at one condition (dict for the JSON)."""
+def flight_point(case, condition, analysis, stiffness_factor=None, kind="strip", initial=None, figure_dir=None):
+    """Trim + linearisation + identified modes at one condition (dict for the JSON). initial:
+    optional trim-variable values to start from (a nearby trim, e.g. of another aero model).
+    figure_dir: also save the phugoid and short-period mode shapes there (paths in 'figures')."""
     flight = case.data["flight"]
     ff = build_free_flight(case, condition, stiffness_factor, kind)
     settings = trim_settings(flight)
+    if initial:
+        settings.initial.update({k: float(v) for k, v in initial.items() if k in settings.variables})
     trim = ff.trim(settings)
     system = ff.linearise()
     modes, phugoid, short = ff.flight_modes(system, reference_length=ff.coupling.chord,
@@ -172,23 +210,41 @@ def flight_point(case, condition, analysis, stiffness_factor=None, kind="strip")
     member = ff.coupling.member
     span = ff.model.members[member].axis.s[-1] * (2.0 if ff.symmetric else 1.0)
     V, rho = condition_flow(flight, condition)
-    return {"name": condition["name"], "speed_tas": V, "density": rho,
+    mach = condition_mach(flight, condition)
+    figures = []
+    if figure_dir is not None:
+        for mode in (phugoid, short):
+            if mode is not None:
+                path = Path(figure_dir) / f"{case.name}_{kind}_{condition['name']}_{mode.name}.png"
+                figures.append(str(stability_plots.plot_flight_mode(
+                    ff.model, member, system, mode.eigenvalue, path, reference_length=ff.coupling.chord,
+                    title=f"{case.name} ({kind}, {condition['name']}): {mode.name} "
+                          f"{mode.eigenvalue.real:.4f} {mode.eigenvalue.imag:+.4f}i")))
+    return {"name": condition["name"], "figures": figures, "speed_tas": V, "density": rho, "mach": mach,
+            "compressibility": case.data["aero"]["strip"]["compressibility"] if kind == "strip" else "none",
             "trim": {"alpha": trim.alpha, "thrust": trim.thrust, "flap": trim.flap,
                      "residual": trim.residual.tolist(), "iterations": trim.iterations, "weight": trim.weight,
                      "tip_deflection": trim.tip_deflection[member],
                      "tip_deflection_fraction": trim.tip_deflection[member] / span},
             "phugoid": _pair(phugoid), "short_period": _pair(short),
             "short_period_real_pair": ff.short_period_real_pair,
+            "phugoid_real_pair": ff.phugoid_real_pair,
             "eigenvalues": [[l.real, l.imag, *c.tolist()] for l, c in sorted(modes, key=lambda m: abs(m[0]))[:20]],
             "deformed_shape": ff.model.node_positions(member).tolist()}
 
 
-def _guarded(case, condition, analysis, stiffness_factor=None, kind="strip"):
+def _guarded(case, condition, analysis, stiffness_factor=None, kind="strip", initial=None, figure_dir=None):
     """flight_point, or {'name', 'error'} when trim or the static solution fails there (the other
-    conditions are still computed; the message is printed and kept in the JSON)."""
+    conditions are still computed; the message is printed and kept in the JSON). A trim that
+    fails from `initial` (a neighbouring solution) is retried from the case's initial values."""
     import sys
     try:
-        return flight_point(case, condition, analysis, stiffness_factor, kind)
+        try:
+            return flight_point(case, condition, analysis, stiffness_factor, kind, initial, figure_dir)
+        except SolverError:
+            if not initial:
+                raise
+            return flight_point(case, condition, analysis, stiffness_factor, kind, None, figure_dir)
     except SolverError as error:
         what = f"{kind}, condition {condition['name']!r}" + (" (rigid aircraft)" if stiffness_factor else "")
         print(f"mbs-wing: {what}: {error}", file=sys.stderr)
@@ -209,14 +265,22 @@ def run_flight_modes(case, name, analysis, out_dir):
                 raise InputError(f"analyses.{name}.conditions", f"unknown condition {c!r}; conditions: {', '.join(known)}")
         conditions = [known[c] for c in analysis["conditions"]]
     result, top, figures = {}, {}, []
+    seeds = {}  # condition name -> last trim found (by any model): the next model starts from it
     for kind in analysis["models"]:
-        points = [_guarded(case, c, analysis, None, kind) for c in conditions]
+        points = [_guarded(case, c, analysis, None, kind, seeds.get(c["name"]), out_dir) for c in conditions]
+        for p in points:
+            if p.get("trim"):
+                seeds[p["name"]] = _trim_values(p)
         entry = {"flight_conditions": points}
+        # the same results by condition name: <model>.trim.<name>, .phugoid.<name>, .short_period.<name>
+        for key in ("trim", "phugoid", "short_period"):
+            entry[key] = {p["name"]: p.get(key) for p in points}
         if analysis["rigid_stiffness_factor"]:
-            entry["rigid_aircraft"] = [_guarded(case, c, analysis, analysis["rigid_stiffness_factor"], kind)
-                                       for c in conditions]
+            entry["rigid_aircraft"] = [_guarded(case, c, analysis, analysis["rigid_stiffness_factor"], kind,
+                                                seeds.get(c["name"])) for c in conditions]
         top[kind] = entry
         points = [p for p in points if "error" not in p]
+        figures += [Path(f) for p in points for f in p.get("figures", [])]
         if not points:
             continue
         shapes = {p["name"]: np.asarray(p["deformed_shape"]) for p in points}
@@ -228,11 +292,13 @@ def run_flight_modes(case, name, analysis, out_dir):
                                    f"{case.name}: phugoid and short period ({kind})"))
         if analysis["payload_sweep_mass"] and analysis["payload_sweep_values"]:
             base = conditions[0]
-            sweep = []
+            sweep, seed = [], seeds.get(base["name"])
             for mass in analysis["payload_sweep_values"]:
                 masses = {**(base["point_masses"] or {}), analysis["payload_sweep_mass"]: mass}
                 c = dict(base, name=f"{mass:g} kg", point_masses=masses)
-                p = _guarded(case, c, analysis, None, kind)
+                p = _guarded(case, c, analysis, None, kind, seed)
+                if p.get("trim"):
+                    seed = _trim_values(p)  # continuation along the payload
                 p.pop("deformed_shape", None)
                 sweep.append(p)
             entry["payload_sweep"] = sweep
@@ -242,6 +308,10 @@ def run_flight_modes(case, name, analysis, out_dir):
     result["_top_level"] = top
     result["conditions"] = [c["name"] for c in conditions]
     return result, figures
+
+
+def _trim_values(point):
+    return {k: point["trim"][k] for k in ("alpha", "thrust", "flap")}
 
 
 def _root_locus(points, path, title):

@@ -99,3 +99,40 @@ def plot_flutter_trend(points, path, title="", published=None):
     ax.legend(fontsize=8)
     ax.set_title(title)
     return _save(fig, path)
+
+
+def plot_flight_mode(model, member, system, eigenvalue, path, title="", reference_length=1.0):
+    """Flight-mode shape (phugoid, short period, ...) of the eigenvector of a free-flight
+    CoupledLinearSystem nearest to eigenvalue: left, the trimmed reference axis seen from ahead
+    (y_G, z_G) with the mode's vertical displacement at four phases (scaled to 10 % of the
+    member length); right, the body node's forward and vertical displacement and pitch angle
+    (x reference_length, m) over two periods (or two time constants), normalised."""
+    lam, Z = system.eigen()
+    j = int(np.argmin(np.abs(lam - eigenvalue)))
+    lam_j = lam[j]
+    q = system.structure.expand(Z[:system.n_q, j])
+    h = model.members[member]
+    r0 = model.node_positions(member)
+    u = np.array([q[model.node_coordinate_indices(n)[:3]] for n in h.nodes])
+    ib = model.node_coordinate_indices(model.body_node)
+    body = np.array([q[ib[0]], q[ib[2]], q[ib[4]] * reference_length])
+    scale = 0.1 * h.axis.s[-1] / (np.abs(u[:, 2]).max() or 1.0)
+    fig, (ax_f, ax_t) = plt.subplots(1, 2, figsize=(12, 4.5))
+    ax_f.plot(r0[:, 1], r0[:, 2], "k-", lw=2, label="trimmed")
+    for phase in (0, 90, 180, 270):
+        z = (u[:, 2] * np.exp(1j * np.deg2rad(phase))).real * scale
+        ax_f.plot(r0[:, 1], r0[:, 2] + z, "--", label=f"phase {phase} deg")
+    ax_f.set_xlabel("y_G [m]")
+    ax_f.set_ylabel("z_G [m]")
+    ax_f.set_aspect("equal", adjustable="datalim")
+    ax_f.legend(fontsize=7)
+    period = 2 * np.pi / lam_j.imag if lam_j.imag > 1e-9 else 1.0 / max(abs(lam_j.real), 1e-9)
+    t = np.linspace(0.0, 2 * period, 400)
+    norm = np.abs(body).max() or 1.0
+    for k, name in enumerate(("forward x", "vertical z", f"pitch x {reference_length:.3g} m")):
+        ax_t.plot(t, (body[k] / norm * np.exp(lam_j * t)).real, label=name)
+    ax_t.set_xlabel("t [s]")
+    ax_t.set_ylabel("body-node motion (normalised)")
+    ax_t.legend(fontsize=8)
+    fig.suptitle(title or f"flight mode lambda = {lam_j.real:.4f} {lam_j.imag:+.4f}i")
+    return _save(fig, path)

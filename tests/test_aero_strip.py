@@ -244,3 +244,39 @@ def test_state_space_defaults_from_constructor():
     assert np.allclose(a.D, b.D) and np.allclose(a.C, b.C)
     with pytest.raises(AeroInputError, match="rho"):
         one_strip(-0.2).state_space()
+
+
+def test_prandtl_glauert_factor_closed_form_and_limits():
+    """1/sqrt(1 - M^2): 1.40028 at M = 0.7, 1 at M = 0; M >= 1 is refused."""
+    from aero.atmosphere import prandtl_glauert_factor
+    assert prandtl_glauert_factor(0.0) == 1.0
+    assert abs(prandtl_glauert_factor(0.7) - 1.0 / np.sqrt(0.51)) < 1e-15
+    for bad in (1.0, 1.2, -0.1, float("nan")):
+        with pytest.raises(AeroInputError, match="mach"):
+            prandtl_glauert_factor(bad)
+
+
+def test_airfoil_increments_are_the_camber_and_flap_terms_in_closed_form():
+    """The VLM's section corrections for one strip (chord 2, width 1.5, axis at 40 % chord) in a
+    stream at 4 deg: flap lift q c a tau delta perpendicular to the in-plane flow at the quarter
+    chord, moment q c^2 (cm0 + cm_delta delta) plus the lift's arm about the axis (hand formulas
+    here); no drag, and the same as strip_loads(delta) - strip_loads(0) + the cm0 moment."""
+    a_ref = 2 * 0.4 - 1                       # axis at 40 % chord in semichords
+    kw = dict(lift_slope=5.5, cm0=0.03, flap_effectiveness=0.4, flap_cm=-0.2)
+    strip = one_strip(a_ref, width=1.5, b=1.0, **kw)
+    V, rho, alpha, delta = 20.0, 1.2, np.deg2rad(4.0), 0.1
+    v = np.array([[V * np.cos(alpha), 0.0, V * np.sin(alpha)]])
+    inc = strip.airfoil_increments(v, rho, np.array([delta]))
+    q, c, w = 0.5 * rho * V ** 2, 2.0, 1.5
+    lift = q * c * 5.5 * 0.4 * delta * w
+    e_L = np.array([-np.sin(alpha), 0.0, np.cos(alpha)])
+    np.testing.assert_allclose(inc.force_G[0], lift * e_L, rtol=1e-12, atol=1e-12)
+    # y component of the moment: nose-up about +y is -M_y here (span +y, chord +x, normal +z: e_span = n x c = +y)
+    arm = np.array([-(0.4 - 0.25) * c, 0.0, 0.0])     # aerodynamic centre ahead of the axis
+    M_expected = np.cross(arm, lift * e_L) + q * c ** 2 * (0.03 - 0.2 * delta) * w * np.array([0.0, 1.0, 0.0])
+    np.testing.assert_allclose(inc.moment_G[0], M_expected, rtol=1e-12, atol=1e-12)
+    full = strip.strip_loads(v, rho, flap_deflection=np.array([delta]))
+    base = strip.strip_loads(v, rho)
+    np.testing.assert_allclose(full.force_G - base.force_G, inc.force_G, rtol=1e-12, atol=1e-9)
+    cm0_moment = q * c ** 2 * 0.03 * w * np.array([0.0, 1.0, 0.0])
+    np.testing.assert_allclose(full.moment_G - base.moment_G + cm0_moment, inc.moment_G, rtol=1e-12, atol=1e-9)

@@ -190,3 +190,33 @@ def test_bend_root_driven_through_the_free_flight_body_agrees_with_the_boundary_
     amplitude = np.linalg.norm(a, axis=1).max()
     assert amplitude > 1.0
     assert np.linalg.norm(a - b, axis=1).max() <= 1e-3 * amplitude
+
+
+def test_prandtl_glauert_strip_data_per_flight_condition(tmp_path):
+    """[aero.strip] compressibility = 'prandtl_glauert' scales the lift slope, cm0 and flap cm of
+    each condition by 1/sqrt(1 - M^2) (closed form), with M given or TAS / ISA speed of sound;
+    the flap lift follows the lift slope; cd0 is unchanged. A supersonic condition is refused
+    with the condition named."""
+    from pathlib import Path
+    from mbs_wing.case import load_case
+    from mbs_wing.flight_case import strip_options
+    from mbs_wing.errors import InputError
+    text = (Path(__file__).parent / "data" / "small_flying_wing.toml").read_text()
+    text = text.replace('[aero.strip]\n', '[aero.strip]\ncompressibility = "prandtl_glauert"\ncm0 = 0.02\n')
+    text = text.replace('name = "heavy"\n', 'name = "heavy"\nmach = 0.6\n')
+    path = tmp_path / "pg.toml"
+    path.write_text(text)
+    case = load_case(path)
+    flight, aero = case.data["flight"], case.data["aero"]
+    empty, heavy = flight["conditions"]
+    f_empty = 1.0 / np.sqrt(1.0 - (15.0 / 340.294) ** 2)      # ISA sea-level speed of sound 340.294 m/s
+    f_heavy = 1.0 / np.sqrt(1.0 - 0.36)
+    for cond, f in ((empty, f_empty), (heavy, f_heavy)):
+        o = strip_options(aero, flight, cond)
+        # 1e-8: the tabulated speed of sound carries 6 digits (a 1e-6 change of a moves f by 2e-9)
+        assert abs(o["lift_slope"] - 2 * np.pi * f) < 1e-8 * f
+        assert abs(o["cm0"] - 0.02 * f) < 1e-8 * 0.02 and abs(o["flap_cm"] + 0.1 * f) < 1e-8 * 0.1
+        assert o["flap_effectiveness"] == 0.5 and o["cd0"] == 0.01
+        assert strip_options(aero, flight, cond, compressible=False)["lift_slope"] == 2 * np.pi
+    with pytest.raises(InputError, match="heavy"):
+        strip_options(aero, flight, dict(heavy, mach=None, speed=400.0))

@@ -102,6 +102,9 @@ def test_flight_case_runs_every_condition_and_keeps_failures(tmp_path):
     out = json.loads((tmp_path / "small_flying_wing.json").read_text())
     points = out["strip"]["flight_conditions"]
     assert [p["name"] for p in points] == ["empty", "heavy", "overloaded"]
+    for key in ("trim", "phugoid", "short_period"):    # the same results by condition name
+        assert out["strip"][key] == {p["name"]: p[key] for p in points}
+    assert out["strip"]["trim"]["overloaded"] is None
     assert "error" in points[2] and "trim" in points[2]["error"]
     for p in points[:2]:
         assert p["phugoid"] is not None and p["short_period"] is not None

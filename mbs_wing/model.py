@@ -373,8 +373,25 @@ class BeamModel:
 
     # ------------------------------------------------------------------ access
     def assemble(self):
-        """(Re)assemble the Exudyn system after items were added."""
+        """(Re)assemble the Exudyn system after items were added, keeping the initial state
+        (e.g. a static or trim solution): Exudyn's Assemble resets it to the nodes' initial
+        coordinates. Coordinates of nodes added since keep their own initial values."""
+        sd = self.mbs.systemData
+        INI, CUR = exu.ConfigurationType.Initial, exu.ConfigurationType.Current
+        try:
+            q0 = np.array(sd.GetODE2Coordinates(INI))
+            v0 = np.array(sd.GetODE2Coordinates_t(INI))
+        except Exception:   # never assembled
+            q0 = v0 = np.zeros(0)
         self.mbs.Assemble()
+        if q0.size:
+            q = np.array(sd.GetODE2Coordinates(INI))
+            v = np.array(sd.GetODE2Coordinates_t(INI))
+            k = min(q0.size, q.size)
+            q[:k], v[:k] = q0[:k], v0[:k]
+            for config in (INI, CUR):
+                sd.SetODE2Coordinates(q, config)
+                sd.SetODE2Coordinates_t(v, config)
 
     def node_coordinate_indices(self, node):
         """Global ODE2 indices (6,) of an Exudyn rigid node."""

@@ -223,3 +223,22 @@ def test_prandtl_glauert_strip_data_per_flight_condition(tmp_path):
         assert strip_options(aero, flight, cond, compressible=False)["lift_slope"] == 2 * np.pi
     with pytest.raises(InputError, match="heavy"):
         strip_options(aero, flight, dict(heavy, mach=None, speed=400.0))
+
+
+def test_enable_unsteady_keeps_the_trimmed_state_and_its_linearisation():
+    """Turning on the time-domain aerodynamic states after trim (Exudyn re-assembly) keeps the
+    trimmed, deformed state: same coordinates, and the linearisation about it has the same
+    flight-mode eigenvalues as the one without Exudyn aerodynamic states (an invariance: both
+    describe the same linear system; 1e-6 relative, finite-difference level)."""
+    import exudyn as exu
+    ff = flying_wing()
+    ff.trim(SETTINGS)
+    sd = ff.model.mbs.systemData
+    q_trim = np.array(sd.GetODE2Coordinates(exu.ConfigurationType.Initial))
+    assert np.abs(q_trim).max() > 1e-3                      # a deformed, non-trivial state
+    _, phugoid, short = ff.flight_modes(ff.linearise(), max_frequency=50.0)
+    ff.coupling.enable_unsteady()
+    np.testing.assert_array_equal(np.array(sd.GetODE2Coordinates(exu.ConfigurationType.Initial)), q_trim)
+    _, phugoid_u, short_u = ff.flight_modes(ff.linearise(), max_frequency=50.0)
+    assert abs(phugoid_u.eigenvalue - phugoid.eigenvalue) <= 1e-6 * abs(phugoid.eigenvalue)
+    assert abs(short_u.eigenvalue - short.eigenvalue) <= 1e-6 * abs(short.eigenvalue)

@@ -92,7 +92,9 @@ def simulate(model, settings: DynamicSettings = None, outputs: Dict[str, Callabl
         return True
 
     # initial sample (t = 0) in the initial state
-    mbs.systemData.SetODE2Coordinates(mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Initial), exu.ConfigurationType.Current)
+    sd = mbs.systemData
+    sd.SetODE2Coordinates(sd.GetODE2Coordinates(exu.ConfigurationType.Initial), exu.ConfigurationType.Current)
+    sd.SetODE2Coordinates_t(sd.GetODE2Coordinates_t(exu.ConfigurationType.Initial), exu.ConfigurationType.Current)
     record(mbs, 0.0)
     counter[0] = 1
     mbs.SetPostStepUserFunction(record)

@@ -242,3 +242,31 @@ def test_enable_unsteady_keeps_the_trimmed_state_and_its_linearisation():
     _, phugoid_u, short_u = ff.flight_modes(ff.linearise(), max_frequency=50.0)
     assert abs(phugoid_u.eigenvalue - phugoid.eigenvalue) <= 1e-6 * abs(phugoid.eigenvalue)
     assert abs(short_u.eigenvalue - short.eigenvalue) <= 1e-6 * abs(short.eigenvalue)
+
+
+@pytest.mark.verification
+@pytest.mark.parametrize("condition, t_end", [("empty", 40.0), ("heavy", 20.0)])
+def test_helios_nonlinear_free_flight_reproduces_the_linear_phugoid(condition, t_end):
+    """Helios-like flying wing (cases/flying_wing.toml, strip theory with the Theodorsen-fit lag
+    states as Exudyn ODE1 coordinates and the added mass): nonlinear free flight from trim,
+    perturbed along the linear phugoid (0.01 m/s), decays (empty) or grows (heavy) at the linear
+    rate and frequency within 5 % (the issue's tolerance); the damped sinusoid is fitted to the
+    body's forward speed, independently of the linear model."""
+    import exudyn as exu
+    from pathlib import Path
+    from mbs_wing.case import load_case
+    from mbs_wing import flight_case as fc
+    from mbs_wing.flight import free_flight_response
+    case = load_case(Path(__file__).parent.parent / "cases" / "flying_wing.toml")
+    cond = [c for c in case.data["flight"]["conditions"] if c["name"] == condition][0]
+    ff = fc.build_free_flight(case, cond)
+    ff.trim(fc.trim_settings(case.data["flight"]))
+    ff.coupling.enable_unsteady()
+    system = ff.linearise()
+    _, phugoid, _ = ff.flight_modes(system, max_frequency=50.0)
+    speed = lambda model: float(model.mbs.GetNodeOutput(model.body_node, exu.OutputVariableType.Velocity)[0])
+    _, lam, fit = free_flight_response(ff, system, phugoid.eigenvalue, amplitude=0.01, t_end=t_end,
+                                       step_size=0.02, output=speed)
+    assert (lam.real < 0) == (condition == "empty") and (fit.sigma < 0) == (condition == "empty")
+    assert abs(fit.sigma - lam.real) <= 0.05 * abs(lam.real)
+    assert abs(fit.omega - lam.imag) <= 0.05 * lam.imag

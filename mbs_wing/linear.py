@@ -38,7 +38,13 @@ def initialised_solver(mbs):
     ss.staticSolver.verboseMode = 0
     ss.solution.file.write = False
     solver = exu.MainSolverStatic()
-    solver.InitializeSolver(mbs, ss)
+    # with aerodynamic ODE1 states Exudyn warns on every initialisation that its static solver
+    # is untested with ODE1 equations: only mass matrix, Jacobians and RHS are used here
+    exu.SetWriteToConsole(False)
+    try:
+        solver.InitializeSolver(mbs, ss)
+    finally:
+        exu.SetWriteToConsole(True)
     return solver
 
 

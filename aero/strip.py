@@ -20,7 +20,11 @@ output y = [F_n (S) N, M_ref (S) N m nose-up]:
   - 0.335 e^{-0.3 s}, s = V t / b (Jones 1940, NACA Rep. 681), i.e. C(k) ~ 1 - 0.165
   ik/(ik+0.0455) - 0.335 ik/(ik+0.3); 2 states per strip. unsteady='fit': n_lags-term
   least-squares fit to the exact Theodorsen function (:func:`theodorsen_fit_lags`, 6 lags:
-  0.23 % max error). unsteady='quasi_steady' uses C = 1 (no states).
+  0.23 % max error). unsteady='peters': Peters' finite-state induced-flow model (Peters,
+  Karunamoorthy & Cao 1995, J. Aircraft 32(2); as in Hodges & Pierce, Introduction to Structural
+  Dynamics and Aeroelasticity, sec. 5.5), N = n_lags coupled inflow states per strip,
+  A lambda' + lambda = c w_eff' (reduced time), w_lag = w_eff - b.lambda / 2 (the reference
+  codes of the HALE / Helios cases used it). unsteady='quasi_steady' uses C = 1 (no states).
 * non-circulatory (added mass, Theodorsen 1935) terms of the thin flat plate:
   L_nc = pi rho b^2 dw_mid/dt,  M_nc,mid = -pi rho b^3 V w_slope / 2 - pi rho b^4 dw_slope/dt / 8,
   w_mid the normalwash at mid chord. For a0 = 2 pi and ac = 1/4 this is exactly Theodorsen's
@@ -53,6 +57,46 @@ def lag_C(k, lags):
 def jones_C(k):
     """R.T. Jones' approximation of Theodorsen's function at reduced frequency k (complex)."""
     return lag_C(k, JONES_LAGS)
+
+
+@lru_cache(maxsize=8)
+def peters_inflow_matrices(n_states):
+    """Peters' 2D finite-state inflow matrices (A (N,N), b (N,), c (N,)) for N = n_states:
+    A = D + d b^T + c d^T + c b^T / 2 with
+    D_{n,n-1} = 1/(2n), D_{n,n+1} = -1/(2n), b_n = (-1)^(n-1) (N+n-1)! / ((N-n-1)! (n!)^2)
+    (b_N = (-1)^(N+1)), c_n = 2/n, d = [1/2, 0, ...] (Peters, Karunamoorthy & Cao 1995)."""
+    from math import factorial
+    N = int(n_states)
+    if N < 2:
+        raise AeroInputError("n_lags: Peters' inflow model needs at least 2 states")
+    n = np.arange(1, N + 1)
+    D = np.zeros((N, N))
+    D[n[1:] - 1, n[1:] - 2] = 1.0 / (2 * n[1:])
+    D[n[:-1] - 1, n[:-1]] = -1.0 / (2 * n[:-1])
+    b = np.array([(-1) ** (k - 1) * factorial(N + k - 1) / (factorial(N - k - 1) * factorial(k) ** 2)
+                  if k != N else (-1) ** (N + 1) for k in n], float)
+    c = 2.0 / n
+    d = np.zeros(N)
+    d[0] = 0.5
+    A = D + np.outer(d, b) + np.outer(c, d) + 0.5 * np.outer(c, b)
+    return A, b, c
+
+
+def peters_C(k, n_states):
+    """Lift-deficiency function of Peters' N-state model at reduced frequency k (complex)."""
+    A, b, c = peters_inflow_matrices(n_states)
+    k = np.atleast_1d(np.asarray(k, float))
+    out = np.array([1.0 - 0.5 * b @ np.linalg.solve(1j * kk * A + np.eye(b.size), 1j * kk * c) for kk in k])
+    return out
+
+
+def peters_realisation(n_states):
+    """(A_l, B_l, C_l, D_l) in reduced time s = V t / b of Peters' model as a state space from
+    w_eff to w_lag without input derivative: with zeta = lambda - A^-1 c w_eff,
+    zeta' = -A^-1 zeta - A^-2 c w_eff, w_lag = (1 - b.A^-1 c / 2) w_eff - b.zeta / 2."""
+    A, b, c = peters_inflow_matrices(n_states)
+    Ai = np.linalg.inv(A)
+    return -Ai, -Ai @ Ai @ c, -0.5 * b, 1.0 - 0.5 * b @ Ai @ c
 
 
 @lru_cache(maxsize=8)
@@ -175,11 +219,16 @@ class StripTheory:
         self.cd0 = per("cd0", cd0)
         if np.any(self.cd0 < 0):
             raise AeroInputError("cd0: must be >= 0")
-        if unsteady not in ("jones", "fit", "quasi_steady"):
-            raise AeroInputError("unsteady: must be 'jones', 'fit' or 'quasi_steady'")
+        if unsteady not in ("jones", "fit", "quasi_steady", "peters"):
+            raise AeroInputError("unsteady: must be 'jones', 'fit', 'peters' or 'quasi_steady'")
         self.unsteady = unsteady
-        self.lags = {"jones": JONES_LAGS, "quasi_steady": ()}.get(unsteady) if unsteady != "fit" \
-            else theodorsen_fit_lags(int(n_lags))
+        self.n_inflow = int(n_lags) if unsteady == "peters" else 0
+        if unsteady == "peters":
+            peters_inflow_matrices(self.n_inflow)      # validates n_lags
+            self.lags = ()
+        else:
+            self.lags = {"jones": JONES_LAGS, "quasi_steady": ()}.get(unsteady) if unsteady != "fit" \
+                else theodorsen_fit_lags(int(n_lags))
         self.added_mass = bool(added_mass)
         g = self.geo
         self.b = 0.5 * g.chord
@@ -280,17 +329,26 @@ class StripTheory:
         W_mid = np.hstack([I, np.diag(self.xi_mid)])
         Lc = rho * V * b * self.lift_slope * dy                    # circulatory lift per w_lag
         lags = self.lags
-        nx = len(lags) * S
-        A = np.zeros((nx, nx))
-        B = np.zeros((nx, 2 * S))
-        Cw = np.zeros((S, nx))                                     # w_lag = Cw x + Dw u
-        Dw = (1.0 - sum(Ai for Ai, _ in lags)) * W_rn
-        for i, (Ai, bi) in enumerate(lags):
-            sl = slice(i * S, (i + 1) * S)
-            rate = bi * V / b
-            A[sl, sl] = -np.diag(rate)
-            B[sl] = W_rn
-            Cw[:, sl] = np.diag(Ai * rate)
+        if self.unsteady == "peters":
+            # N coupled inflow states per strip, ordered state-major (state j of strip s at j S + s)
+            A_l, B_l, C_l, D_l = peters_realisation(self.n_inflow)
+            rate = np.diag(V / b)
+            A = np.kron(A_l, rate)
+            B = np.vstack([B_l[j] * rate @ W_rn for j in range(self.n_inflow)])
+            Cw = np.kron(C_l[None, :], I)
+            Dw = D_l * W_rn
+        else:
+            nx = len(lags) * S
+            A = np.zeros((nx, nx))
+            B = np.zeros((nx, 2 * S))
+            Cw = np.zeros((S, nx))                                 # w_lag = Cw x + Dw u
+            Dw = (1.0 - sum(Ai for Ai, _ in lags)) * W_rn
+            for i, (Ai, bi) in enumerate(lags):
+                sl = slice(i * S, (i + 1) * S)
+                rate = bi * V / b
+                A[sl, sl] = -np.diag(rate)
+                B[sl] = W_rn
+                Cw[:, sl] = np.diag(Ai * rate)
         # section outputs
         Fn_x = Lc[:, None] * Cw
         Fn_u = Lc[:, None] * Dw

@@ -26,8 +26,9 @@ STRIP = Table("Strip-theory section data (thin airfoil, per strip).", (
     Field("cm0", "number", 0.0, "-", "pitching-moment coefficient about the aerodynamic centre"),
     Field("ac_fraction", "number", 0.25, "-", "aerodynamic centre, chord fraction aft of the leading edge", ge=0, le=1),
     Field("unsteady", "string", "fit", description="'fit' (lags fitted to Theodorsen's function), 'jones' "
-          "(R.T. Jones two-lag Wagner approximation) or 'quasi_steady'", choices=("fit", "jones", "quasi_steady")),
-    Field("n_lags", "integer", 6, description="lag states per strip for 'fit'", ge=1),
+          "(R.T. Jones two-lag Wagner approximation), 'peters' (Peters' finite-state inflow) or 'quasi_steady'",
+          choices=("fit", "jones", "peters", "quasi_steady")),
+    Field("n_lags", "integer", 6, description="lag states per strip for 'fit', inflow states for 'peters'", ge=1),
     Field("added_mass", "bool", True, description="non-circulatory (added-mass) terms"),
     Field("cd0", "number", 0.0, "-", "profile drag coefficient (nonlinear steady loads of free flight)", ge=0),
     Field("flap_effectiveness", "number", 0.0, "-", "lift per rad of flap / lift per rad of incidence", ge=0),
@@ -69,7 +70,12 @@ _SWEEP_FIELDS = (
     Field("static_steps", "integer", 4, description="load steps of each static aeroelastic solve", ge=1),
 )
 
+UNSTEADY_VARIANTS = Field("strip_unsteady_variants", "strings", None, description="also the strip model with "
+                          "these unsteady models, 'fit[:n]', 'jones', 'peters:n' (n inflow states) or 'quasi_steady' "
+                          "(sensitivity to the lift-deficiency approximation; JSON <analysis>.strip_unsteady.<variant>)")
+
 FLUTTER = Table("Flutter and divergence speed sweeps about the static aeroelastic states.", _SWEEP_FIELDS + (
+    UNSTEADY_VARIANTS,
     Field("convergence_elements", "integers", None, description="beam element counts of the convergence table", ge=1),
     Field("convergence_chordwise", "integers", None, description="VLM chordwise panel counts of the convergence table", ge=1),
     Field("convergence_wake_chords", "numbers", None, "chords", "VLM wake lengths of the convergence table", gt=0),
@@ -180,6 +186,27 @@ def _sweep_json(result):
             "stopped": result.stopped}
 
 
+def strip_unsteady_variant(case, variant, where):
+    """A copy of case whose [aero.strip] unsteady model is `variant`: 'fit', 'fit:n', 'jones',
+    'peters:n' or 'quasi_steady' (InputError naming `where` otherwise)."""
+    import copy
+    kind, _, count = variant.partition(":")
+    if kind not in ("fit", "jones", "peters", "quasi_steady") or (count and not count.isdigit()) \
+            or (kind == "peters" and not count) or (count and kind in ("jones", "quasi_steady")):
+        raise InputError(where, f"unknown unsteady variant {variant!r}: use 'fit', 'fit:n', 'jones', 'peters:n' "
+                                "(n inflow states) or 'quasi_steady'")
+    other = copy.copy(case)
+    other.data = dict(case.data)
+    other.data["aero"] = dict(case.data["aero"])
+    strip = dict(case.data["aero"]["strip"], unsteady=kind)
+    if count:
+        if int(count) < 2:
+            raise InputError(where, f"unsteady variant {variant!r}: at least 2 states")
+        strip["n_lags"] = int(count)
+    other.data["aero"]["strip"] = strip
+    return other
+
+
 def run_flutter(case, name, analysis, out_dir):
     """Flutter/divergence sweeps with each model, figures, convergence tables. JSON:
     <name>.<model>.speed / frequency_rad_s, and top-level divergence.<model>.speed and
@@ -211,6 +238,13 @@ def run_flutter(case, name, analysis, out_dir):
                 cp.model, member, system, sw.flutter.eigenvalue, Path(out_dir) / f"{case.name}_{name}_{kind}_mode.png",
                 f"{case.name}: flutter mode ({kind}, {sw.flutter.speed:.2f} m/s)"))
         result[kind]["convergence"] = _convergence(case, kind, analysis, speeds, settings)
+    if analysis["strip_unsteady_variants"]:
+        result["strip_unsteady"] = {}
+        for i, variant in enumerate(analysis["strip_unsteady_variants"]):
+            other = strip_unsteady_variant(case, variant, f"analyses.{name}.strip_unsteady_variants[{i}]")
+            sw = sweep(build_coupling(other, "strip"), speeds, n_modes=analysis["n_modes"], static_settings=settings)
+            result["strip_unsteady"][variant] = {**(_point(sw.flutter) or {"speed": None, "frequency_rad_s": None}),
+                                                 "divergence": sw.divergence.speed if sw.divergence else None}
     result["span_loading"] = loading
     if len(loading) > 1:
         figures.append(plots.plot_time_histories(

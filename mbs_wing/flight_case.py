@@ -14,7 +14,7 @@ from .runners import register_runner, RUNNERS
 from .model import build_model
 from .aero_coupling import AeroCoupling, FlowCondition
 from .aero_models import make_operator, nonlinear_strip_model, nonlinear_vlm_model
-from .aeroelastic_case import aero_distribution
+from .aeroelastic_case import aero_distribution, strip_unsteady_variant, UNSTEADY_VARIANTS
 from .flight import FreeFlight, Propulsor, TrimSettings
 from .static import StaticSettings
 from .errors import InputError, SolverError
@@ -75,6 +75,7 @@ FLIGHT_MODES = Table("Trim and flight-dynamic eigenvalues about trim for every f
     Field("max_frequency", "number", 50.0, "rad/s", "largest |lambda| considered for flight modes", gt=0),
     Field("payload_sweep_mass", "string", None, description="point mass varied for the root locus over payload"),
     Field("payload_sweep_values", "numbers", None, "kg", "its masses (condition: the first selected)", gt=0),
+    UNSTEADY_VARIANTS,
 ))
 
 
@@ -278,6 +279,14 @@ def run_flight_modes(case, name, analysis, out_dir):
         if analysis["rigid_stiffness_factor"]:
             entry["rigid_aircraft"] = [_guarded(case, c, analysis, analysis["rigid_stiffness_factor"], kind,
                                                 seeds.get(c["name"])) for c in conditions]
+        if kind == "strip" and analysis["strip_unsteady_variants"]:
+            entry["unsteady_variants"] = {}
+            for i, variant in enumerate(analysis["strip_unsteady_variants"]):
+                other = strip_unsteady_variant(case, variant, f"analyses.{name}.strip_unsteady_variants[{i}]")
+                entry["unsteady_variants"][variant] = {
+                    c["name"]: {k: v for k, v in _guarded(other, c, analysis, None, kind, seeds.get(c["name"])).items()
+                                if k in ("phugoid", "short_period", "short_period_real_pair", "phugoid_real_pair",
+                                         "error")} for c in conditions}
         top[kind] = entry
         points = [p for p in points if "error" not in p]
         figures += [Path(f) for p in points for f in p.get("figures", [])]

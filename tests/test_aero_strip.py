@@ -232,7 +232,9 @@ def test_strip_bad_input():
     with pytest.raises(AeroInputError, match="e_normal_G"):
         StripTheory(r, ec, ec, 1.0, 0.25)
     with pytest.raises(AeroInputError, match="unsteady"):
-        StripTheory(r, ec, en, 1.0, 0.25, unsteady="peters")
+        StripTheory(r, ec, en, 1.0, 0.25, unsteady="theodorsen")
+    with pytest.raises(AeroInputError, match="n_lags"):
+        StripTheory(r, ec, en, 1.0, 0.25, unsteady="peters", n_lags=1)
     st = StripTheory(r, ec, en, 1.0, 0.25)
     with pytest.raises(AeroInputError, match="V"):
         st.state_space(0.0, 1.0)
@@ -280,3 +282,28 @@ def test_airfoil_increments_are_the_camber_and_flap_terms_in_closed_form():
     np.testing.assert_allclose(full.force_G - base.force_G, inc.force_G, rtol=1e-12, atol=1e-9)
     cm0_moment = q * c ** 2 * 0.03 * w * np.array([0.0, 1.0, 0.0])
     np.testing.assert_allclose(full.moment_G - base.moment_G + cm0_moment, inc.moment_G, rtol=1e-12, atol=1e-9)
+
+
+def test_peters_finite_state_inflow_converges_to_theodorsen():
+    """Peters' N-state inflow model (unsteady='peters'): its lift-deficiency function converges
+    to the exact Theodorsen function as N grows (error decreasing, below 2 % for N >= 6 over
+    0.01 <= k <= 2; Peters et al. 1995 show a few per cent at N = 4-8), C(0) = 1, and the state
+    space built from it reproduces the full Theodorsen lift and moment with that C(k)
+    (theodorsen_loads with peters_C: 1e-9, the realisation is exact)."""
+    from aero.strip import peters_C
+    k = np.linspace(0.01, 2.0, 400)
+    errors = [np.max(np.abs(peters_C(k, N) - theodorsen(k)) / np.abs(theodorsen(k))) for N in (2, 4, 6, 8)]
+    assert all(e2 < e1 for e1, e2 in zip(errors, errors[1:]))
+    assert errors[2] < 0.02 and errors[3] < 0.02
+    assert abs(peters_C([0.0], 6)[0] - 1.0) < 1e-12
+    b, V, a = 1.0, 1.0, -0.2
+    ss = one_strip(a, unsteady="peters", n_lags=6).state_space(V, 1.0)
+    assert ss.A.shape == (6, 6) and np.all(np.linalg.eigvals(ss.A).real < 0)
+    for kk in (0.05, 0.2, 0.5, 1.0):
+        s = 1j * kk
+        G = ss.frequency_response(s)
+        for h, th in ((1.0, 0.0), (0.0, 1.0)):
+            y = G @ np.array([V * th - s * h, s * th])
+            L_ex, M_ex = theodorsen_loads(s, a, b, V, 1.0, peters_C([kk], 6)[0], h, th)
+            assert abs(y[0] / L_ex - 1) < 1e-9
+            assert abs(y[1] / M_ex - 1) < 1e-9

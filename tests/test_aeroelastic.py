@@ -168,3 +168,19 @@ def test_nonlinear_steady_strip_model_linearises_to_the_linear_operator():
         assert np.abs(aero_a).max() > 0.1
         assert np.abs(aero_a - aero_b).max() <= 1e-6 * np.abs(aero_a).max()
     np.testing.assert_allclose(b.A[2 * n:], a.A[2 * n:], rtol=0, atol=1e-12 * np.abs(a.A[2 * n:]).max())
+
+
+@pytest.mark.verification
+def test_patil_wing_flutter_with_finite_state_inflow_like_the_reference():
+    """Like with like: Patil, Hodges & Cesnik 2001 computed the wing with Peters' finite-state
+    inflow; the same model family here (unsteady='peters', 6 inflow states, 16 elements) gives
+    the published flutter within 1 % in speed (32.21 m/s; measured 32.14) and 2 % in frequency
+    (22.61 rad/s; measured 22.54), the issue's tolerances, and the divergence speed is that of the
+    quasi-steady limit (37.29 m/s within 1 %: inflow states do not change static loads)."""
+    model = patil_wing(16)
+    cp = AeroCoupling(model, "wing", FlowCondition(20.0, RHO_20KM),
+                      make_operator(model, "wing", "strip", 1.0, 0.5, unsteady="peters", n_lags=6))
+    result = sweep(cp, np.arange(28.0, 38.5, 1.0), n_modes=5)
+    assert abs(result.flutter.speed - 32.21) <= 0.01 * 32.21
+    assert abs(result.flutter.frequency_rad_s - 22.61) <= 0.02 * 22.61
+    assert abs(result.divergence.speed - 37.29) <= 0.01 * 37.29

@@ -140,12 +140,14 @@ def test_nonlinear_free_flight_reproduces_the_linear_phugoid():
 @pytest.mark.verification
 def test_helios_flying_wing_trim_and_phugoid_strip():
     """Helios-like flying wing (cases/flying_wing.toml, strip theory with the references'
-    airfoil data), against Patil & Hodges 2006 as carried in the case file: trim angle of attack
-    within 2 % (empty 3.06 deg, heavy 4.93 deg), empty flap within 5 % (5.97 deg), phugoid stable
-    when empty and unstable at heavy payload, empty phugoid within 10 % in both parts
-    (-0.108 + 0.142i; measured -0.110 + 0.150i: 10 % because the references' pod lifting surfaces
-    and pod drag are not modelled), heavy tip deflection 25-35 % of the half span (measured 29.5 %).
-    Not yet met and not asserted: the empty short period (-2.74 + 1.76i; measured -2.26 + 1.47i)."""
+    airfoil data and their unsteady model, Peters' finite-state inflow with 6 states), against
+    Patil & Hodges 2006 as carried in the case file: trim angle of attack within 2 % (empty
+    3.06 deg, heavy 4.93 deg), empty flap within 5 % (5.97 deg), phugoid stable when empty and
+    unstable at heavy payload, empty phugoid within 10 % in both parts (-0.108 + 0.142i; measured
+    -0.107 + 0.149i; the references' pod lifting surfaces and pod drag are not modelled), empty
+    short period within 10 % in both parts (-2.74 + 1.76i, the issue's tolerance; measured
+    -2.78 + 1.76i; with exact-Theodorsen lags it is -2.26 + 1.46i: this mode is very sensitive to
+    the lift-deficiency approximation), heavy tip deflection 25-35 % of the half span (29.5 %)."""
     from pathlib import Path
     from mbs_wing.case import load_case
     from mbs_wing.flight_case import flight_point
@@ -158,6 +160,7 @@ def test_helios_flying_wing_trim_and_phugoid_strip():
     assert abs(empty["trim"]["flap"] - np.deg2rad(5.97)) <= 0.05 * np.deg2rad(5.97)
     assert empty["phugoid"][0] < 0 < heavy["phugoid"][0]
     assert abs(empty["phugoid"][0] + 0.108) <= 0.1 * 0.108 and abs(empty["phugoid"][1] - 0.142) <= 0.1 * 0.142
+    assert abs(empty["short_period"][0] + 2.74) <= 0.1 * 2.74 and abs(empty["short_period"][1] - 1.76) <= 0.1 * 1.76
     half_span = 24.384 + 12.192 * np.cos(np.deg2rad(10.0))
     assert 0.25 <= heavy["trim"]["tip_deflection"] / half_span <= 0.35
 

@@ -1,6 +1,7 @@
 """Benchmark: free flight of cases/flying_wing.toml and cases/bwb.toml (strip theory): trim and
 linearisation (+ eigen-solve) times per condition, and for the flying wing a payload sweep of 10
-points. Prints JSON. Target (issue 5): one flying-wing trim + linearisation + eigen-solve < 20 s."""
+points and the VLM (each trim started from the strip trim, as the flight_modes analysis does).
+Prints JSON. Target (issue 5): one flying-wing trim + linearisation + eigen-solve < 20 s."""
 import json
 import os
 import sys
@@ -19,12 +20,14 @@ from mbs_wing.errors import SolverError  # noqa: E402
 CASES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "cases")
 
 
-def one(case, condition):
+def one(case, condition, kind="strip", initial=None):
     t0 = time.perf_counter()
-    ff = build_free_flight(case, condition)
+    ff = build_free_flight(case, condition, kind=kind)
     t1 = time.perf_counter()
+    settings = trim_settings(case.data["flight"])
+    settings.initial.update(initial or {})
     try:
-        trim = ff.trim(trim_settings(case.data["flight"]))
+        trim = ff.trim(settings)
     except SolverError as error:
         return {"condition": condition["name"], "error": str(error)[:200]}
     t2 = time.perf_counter()
@@ -36,13 +39,16 @@ def one(case, condition):
             "trim_iterations": trim.iterations, "linearise_s": round(t3 - t2, 3), "eigen_s": round(t4 - t3, 3),
             "states": int(system.A.shape[0]), "total_s": round(t4 - t0, 3),
             "phugoid": None if phugoid is None else [phugoid.eigenvalue.real, phugoid.eigenvalue.imag],
-            "short_period": None if short is None else [short.eigenvalue.real, short.eigenvalue.imag]}
+            "short_period": None if short is None else [short.eigenvalue.real, short.eigenvalue.imag],
+            "trim": {"alpha": trim.alpha, "thrust": trim.thrust, "flap": trim.flap}}
 
 
 def main():
     out = {"target_flying_wing_total_s": 20.0}
     fw = load_case(os.path.join(CASES, "flying_wing.toml"))
     out["flying_wing"] = [one(fw, c) for c in fw.data["flight"]["conditions"]]
+    out["flying_wing_vlm"] = [one(fw, c, "vlm", p.get("trim")) for c, p in zip(fw.data["flight"]["conditions"],
+                                                                             out["flying_wing"])]
     bwb = load_case(os.path.join(CASES, "bwb.toml"))
     out["bwb"] = [one(bwb, c) for c in bwb.data["flight"]["conditions"]]
     heavy = fw.data["flight"]["conditions"][1]

@@ -89,6 +89,7 @@ class FlightMode:
 
 
 PHUGOID_FORWARD = 0.25     # least forward-speed share of the kinetic energy of a phugoid
+CLASSICAL_RIGID_SHARE = 0.9  # a classical short period keeps >= 90 % of its kinetic energy in rigid-body motion
 SHORT_PERIOD_PITCH = 0.01  # least pitch share of the kinetic energy of a short period (a light wing pitches with little energy)
 
 
@@ -286,7 +287,9 @@ class FreeFlight:
         energy. Flight modes are those with content > 0.5; the phugoid is the slowest of them
         with forward-speed content, the short period the slowest remaining one dominated by
         plunge and pitch with a pitch content of at least SHORT_PERIOD_PITCH (a plunge-only
-        mode is not a classical short period: then None)."""
+        mode is not a classical short period: then None). A candidate with less than
+        CLASSICAL_RIGID_SHARE of rigid-body content is a coupled flexible mode: short period
+        None, the candidate in self.short_period_coupled."""
         lam, Z = system.eigen()
         n = system.n_q
         R = self.rigid_body_modes(system)
@@ -320,8 +323,13 @@ class FreeFlight:
         rest = [m for m in rigid if phugoid is None or m[0] != phugoid.eigenvalue]
         cands = sorted([m for m in rest if m[1][1] + m[1][2] > m[1][0] and m[1][2] >= SHORT_PERIOD_PITCH
                         and m[0].imag > 1e-3 * abs(m[0])], key=lambda m: abs(m[0]))
+        self.short_period_coupled = None
         if cands:
-            short = _mode("short_period", *cands[0])
+            if cands[0][1].sum() >= CLASSICAL_RIGID_SHARE:
+                short = _mode("short_period", *cands[0])
+            else:
+                # pitch/plunge mode with much wing deformation: not a classical short period
+                self.short_period_coupled = [float(cands[0][0].real), float(cands[0][0].imag)]
         self.short_period_real_pair = self.phugoid_real_pair = None
         if phugoid is None:
             # an overdamped phugoid: the two slowest real rigid modes dominated by forward speed
@@ -329,7 +337,7 @@ class FreeFlight:
                           key=lambda m: abs(m[0]))[:2]
             if len(real) == 2:
                 self.phugoid_real_pair = [float(real[0][0].real), float(real[1][0].real)]
-        if short is None:
+        if short is None and self.short_period_coupled is None:
             # an overdamped short period: the two slowest real rigid modes dominated by pitch/plunge
             real = sorted([m for m in rest if abs(m[0].imag) <= 1e-3 * abs(m[0]) and m[1][1] + m[1][2] > m[1][0]],
                           key=lambda m: abs(m[0]))[:2]

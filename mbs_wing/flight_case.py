@@ -230,6 +230,7 @@ def flight_point(case, condition, analysis, stiffness_factor=None, kind="strip",
             "phugoid": _pair(phugoid), "short_period": _pair(short),
             "short_period_real_pair": ff.short_period_real_pair,
             "phugoid_real_pair": ff.phugoid_real_pair,
+            "short_period_coupled": ff.short_period_coupled,
             "eigenvalues": [[l.real, l.imag, *c.tolist()] for l, c in sorted(modes, key=lambda m: abs(m[0]))[:20]],
             "deformed_shape": ff.model.node_positions(member).tolist()}
 
@@ -286,7 +287,7 @@ def run_flight_modes(case, name, analysis, out_dir):
                 entry["unsteady_variants"][variant] = {
                     c["name"]: {k: v for k, v in _guarded(other, c, analysis, None, kind, seeds.get(c["name"])).items()
                                 if k in ("phugoid", "short_period", "short_period_real_pair", "phugoid_real_pair",
-                                         "error")} for c in conditions}
+                                         "short_period_coupled", "error")} for c in conditions}
         top[kind] = entry
         points = [p for p in points if "error" not in p]
         figures += [Path(f) for p in points for f in p.get("figures", [])]

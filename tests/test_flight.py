@@ -147,7 +147,8 @@ def test_helios_flying_wing_trim_and_phugoid_strip():
     -0.107 + 0.149i; the references' pod lifting surfaces and pod drag are not modelled), empty
     short period within 10 % in both parts (-2.74 + 1.76i, the issue's tolerance; measured
     -2.78 + 1.76i; with exact-Theodorsen lags it is -2.26 + 1.46i: this mode is very sensitive to
-    the lift-deficiency approximation), heavy tip deflection 25-35 % of the half span (29.5 %)."""
+    the lift-deficiency approximation), heavy tip deflection 25-35 % of the half span (29.5 %),
+    and no classical short period at heavy payload."""
     from pathlib import Path
     from mbs_wing.case import load_case
     from mbs_wing.flight_case import flight_point
@@ -163,6 +164,9 @@ def test_helios_flying_wing_trim_and_phugoid_strip():
     assert abs(empty["short_period"][0] + 2.74) <= 0.1 * 2.74 and abs(empty["short_period"][1] - 1.76) <= 0.1 * 1.76
     half_span = 24.384 + 12.192 * np.cos(np.deg2rad(10.0))
     assert 0.25 <= heavy["trim"]["tip_deflection"] / half_span <= 0.35
+    # heavy: no classical short period (Patil & Hodges; thesis sec. 7.5.4): the pitch/plunge mode
+    # keeps much of its energy in wing bending and is reported as a coupled mode
+    assert heavy["short_period"] is None and heavy["short_period_coupled"] is not None
 
 
 @pytest.mark.verification

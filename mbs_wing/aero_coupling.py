@@ -113,8 +113,38 @@ class AeroCoupling:
         self.evaluations = 0
         self.ode1_node = None
         self.added_mass_object = None
+        self.point_drags = (np.zeros(0, int), np.zeros((0, 3)), np.zeros(0))
         self._add_loads()
         model.assemble()
+
+    def add_point_drag(self, strip, offset_E, drag_area):
+        """Parasite drag of a body outside the lattice/strips (pod, fuselage) rigidly attached to
+        strip `strip` at offset_E (m, in the strip frame C_GS at its midpoint): force
+        1/2 rho |v| drag_area v along the local relative air velocity v at the point (drag_area =
+        area x cd, m^2), with its moment about the strip point; part of the nonlinear steady
+        loads (a steady_model is needed), so trim, linearisation and time response include it."""
+        if self.steady_model is None:
+            raise InputError("flight.drag_points", "point drag needs the nonlinear steady aerodynamics (free flight)")
+        if not (0 <= int(strip) < self.n_strips):
+            raise InputError("flight.drag_points", f"strip index {strip} outside 0..{self.n_strips - 1}")
+        if not (np.isfinite(drag_area) and drag_area >= 0):
+            raise InputError("flight.drag_points", f"drag area must be >= 0, got {drag_area!r}")
+        j, d, a = self.point_drags
+        self.point_drags = (np.append(j, int(strip)), np.vstack([d, np.asarray(offset_E, float)[None]]),
+                            np.append(a, float(drag_area)))
+        self._cache_key = None
+
+    def point_drag_loads(self, frames, t=0.0):
+        """(F, M) (N, 3) of the point drags about the strip points, G."""
+        j, d, area = self.point_drags
+        F, M = np.zeros((self.n_strips, 3)), np.zeros((self.n_strips, 3))
+        if j.size:
+            arm = np.einsum("pik,pk->pi", frames.C_GS[j], d)
+            v = self.air_velocity(frames, t)[j] - frames.v_G[j] - np.cross(frames.omega_G[j], arm)
+            D = (0.5 * self.flow.density * np.linalg.norm(v, axis=1) * area)[:, None] * v
+            np.add.at(F, j, D)
+            np.add.at(M, j, np.cross(arm, D))
+        return F, M
 
     def set_flow(self, flow: FlowCondition):
         """Change the flow condition (speed, density) and rebuild the aerodynamic operator."""
@@ -260,6 +290,9 @@ class AeroCoupling:
         frames = self.frames()
         if self.steady_model is not None and self.mode in ("steady", "unsteady"):
             F, M = self.nonlinear_steady_loads(frames, t)
+            if self.point_drags[0].size:
+                F_d, M_d = self.point_drag_loads(frames, t)
+                F, M = F + F_d, M + M_d
             if self.mode == "unsteady":
                 u = self.kinematics(frames, t)
                 dy = self.ss.C @ self.aero_states() + (self.ss.D - self.D_ss) @ u \

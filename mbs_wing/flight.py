@@ -47,6 +47,20 @@ class Propulsor:
 
 
 @dataclass
+class PointDrag:
+    """Parasite drag of a body outside the aerodynamic strips (pod, fuselage): area x cd (m^2)
+    at offset_S (section frame of member at arc length s, which must be a node), along the local
+    relative air velocity. share: 0.5 for a body on the symmetry plane of a half model."""
+
+    member: str
+    s: float
+    area: float
+    cd: float
+    offset_S: tuple = (0.0, 0.0, 0.0)
+    share: float = 1.0
+
+
+@dataclass
 class TrimSettings:
     """variables: which of alpha (rad), thrust (N per propulsor), flap (rad) are solved for (the
     others keep `initial`); bounds: name -> (low, high); tolerance: residual force relative to the
@@ -98,7 +112,7 @@ class FreeFlight:
     (RigidBodySpec, symmetric_half for a half model). propulsors: list of Propulsor; flap_strips:
     boolean mask (N,) of the strips carrying the flap; flight_path_deg: gamma; gravity (m/s^2)."""
 
-    def __init__(self, coupling, propulsors=(), flap_strips=None, flight_path_deg=0.0, gravity=9.81):
+    def __init__(self, coupling, propulsors=(), flap_strips=None, flight_path_deg=0.0, gravity=9.81, drags=()):
         model = coupling.model
         if model.body_node is None:
             raise InputError("root.type", "free flight needs a free-floating body (root type 'free_body')")
@@ -139,6 +153,28 @@ class FreeFlight:
         self.support_coordinates = coords
         model.assemble()
         self.weight = model.total_mass() * self.gravity
+        for i, pd in enumerate(drags):
+            self._attach_drag(pd, f"flight.drag_points[{i}]")
+
+    def _attach_drag(self, pd, where):
+        """Attach a PointDrag to the strip of the element next to its node (initial geometry)."""
+        model, cp = self.model, self.coupling
+        if pd.member != cp.member:
+            raise InputError(f"{where}.member", f"must be the aerodynamic member {cp.member!r}, got {pd.member!r}")
+        h = model.members[pd.member]
+        i = int(np.argmin(np.abs(h.axis.s - pd.s)))
+        if abs(h.axis.s[i] - pd.s) > 1e-6 * max(h.axis.s[-1], 1.0):
+            raise InputError(f"{where}.s", f"must be at a node of {pd.member!r} (nearest {h.axis.s[i]:.6g} m)")
+        for name in ("area", "cd", "share"):
+            value = getattr(pd, name)
+            if not (np.isfinite(value) and value >= 0) or (name == "share" and value == 0):
+                raise InputError(f"{where}.{name}", f"must be a finite {'> 0' if name == 'share' else '>= 0'}, got {value!r}")
+        r_node = model.node_positions(pd.member, exu.ConfigurationType.Initial)[i]
+        C_node = model.node_rotations(pd.member, exu.ConfigurationType.Initial)[i]
+        r_point = r_node + C_node @ np.asarray(pd.offset_S, float)
+        strip = min(i, cp.n_strips - 1)
+        frames = cp.frames(exu.ConfigurationType.Initial)
+        cp.add_point_drag(strip, frames.C_GS[strip].T @ (r_point - frames.r_G[strip]), pd.area * pd.cd * pd.share)
 
     # ------------------------------------------------------------------ trim variables
     def set_state(self, alpha, thrust, flap):
@@ -351,11 +387,15 @@ def _mode(name, lam, content):
     return FlightMode(name, complex(lam), float(lam.imag), float(-lam.real / w) if w else 0.0, content)
 
 
-def free_flight_response(ff, system, eigenvalue, amplitude=0.05, t_end=20.0, step_size=0.02, output=None):
+def free_flight_response(ff, system, eigenvalue, amplitude=0.05, t_end=20.0, step_size=0.02, output=None,
+                         newton_tolerance=1e-7, loads_jacobian=False):
     """Nonlinear free-flight simulation from trim (supports released) perturbed along the
     eigenvector of `system` nearest to eigenvalue, scaled so that its largest velocity
     coordinate is amplitude (m/s or rad/s). Returns (TimeHistory, linear eigenvalue,
-    DampedSinusoid fitted to output(model) (default: the body node's altitude z_G, m))."""
+    DampedSinusoid fitted to output(model) (default: the body node's altitude z_G, m)).
+    newton_tolerance: relative Newton tolerance per step (1e-6 left an error that accumulated
+    over the steps of a small phugoid perturbation of the Helios case: 23 % in its decay rate;
+    1e-7: 0.1 %; 1e-8 stagnates on round-off); loads_jacobian: Exudyn's loads Jacobian in Newton."""
     from .response import set_initial_perturbation, fit_damped_sinusoid
     from .dynamic import simulate, DynamicSettings
     lam, Z = system.eigen()
@@ -369,8 +409,9 @@ def free_flight_response(ff, system, eigenvalue, amplitude=0.05, t_end=20.0, ste
     ff.supports_active(False)
     try:
         history = simulate(ff.model, DynamicSettings(t_end=t_end, step_size=step_size, spectral_radius=1.0,
-                                                     initial_accelerations=False, relative_tolerance=1e-6,
-                                                     absolute_tolerance=1e-8), outputs={"signal": output})
+                                                     initial_accelerations=False, relative_tolerance=newton_tolerance,
+                                                     absolute_tolerance=1e-8, compute_loads_jacobian=loads_jacobian),
+                           outputs={"signal": output})
     finally:
         ff.supports_active(True)
     return history, complex(lam[j]), fit_damped_sinusoid(history.t, history.data["signal"])

@@ -15,7 +15,7 @@ from .model import build_model
 from .aero_coupling import AeroCoupling, FlowCondition
 from .aero_models import make_operator, nonlinear_strip_model, nonlinear_vlm_model
 from .aeroelastic_case import aero_distribution, strip_unsteady_variant, UNSTEADY_VARIANTS
-from .flight import FreeFlight, Propulsor, TrimSettings
+from .flight import FreeFlight, Propulsor, PointDrag, TrimSettings
 from .static import StaticSettings
 from .errors import InputError, SolverError
 from . import plots, stability_plots
@@ -27,6 +27,16 @@ PROPULSOR = Table("Propulsor: thrust (a trim variable, equal for all) following 
     Field("offset", "vector3", [0.0, 0.0, 0.0], "m", "application point from the reference axis, section frame"),
     Field("share", "number", 1.0, "-", "fraction of the trim thrust it carries (0.5 on the symmetry plane of a "
           "half model)", gt=0),
+))
+
+DRAG_POINT = Table("Parasite drag of a body outside the aerodynamic strips (pod, fuselage): 1/2 rho |v|^2 "
+                   "area cd along the local relative air velocity.", (
+    Field("member", "string", REQUIRED, description="member carrying it (the [aero] member)"),
+    Field("s", "number", REQUIRED, "m", "arc length of the node carrying it", ge=0),
+    Field("offset", "vector3", [0.0, 0.0, 0.0], "m", "position from the reference axis, section frame"),
+    Field("area", "number", REQUIRED, "m^2", "reference area of cd", ge=0),
+    Field("cd", "number", REQUIRED, "-", "drag coefficient", ge=0),
+    Field("share", "number", 1.0, "-", "fraction carried by this model (0.5 on the symmetry plane of a half model)", gt=0),
 ))
 
 CONDITION = Table("One flight condition.", (
@@ -64,6 +74,7 @@ FLIGHT = Table("Free flight: gravity, conditions, propulsors, flap, trim.", (
           "then is not a lattice control surface (like with like against strip references)"),
     Field("conditions", "array", REQUIRED, description="[[flight.conditions]]", table=CONDITION),
     Field("propulsors", "array", [], description="[[flight.propulsors]]", table=PROPULSOR),
+    Field("drag_points", "array", [], description="[[flight.drag_points]]", table=DRAG_POINT),
     Field("trim", "table", {}, description="[flight.trim]", table=TRIM),
 ))
 
@@ -168,7 +179,10 @@ def build_free_flight(case, condition, stiffness_factor=None, kind="strip"):
     cp.chord = float(np.mean(chord))
     props = [Propulsor(p["member"], p["s"], tuple(p["direction"]), tuple(p["offset"]), p["share"])
              for p in flight["propulsors"]]
-    return FreeFlight(cp, props, flap_strips=mask, flight_path_deg=condition["flight_path_deg"], gravity=flight["gravity"])
+    drags = [PointDrag(d["member"], d["s"], d["area"], d["cd"], tuple(d["offset"]), d["share"])
+             for d in flight["drag_points"]]
+    return FreeFlight(cp, props, flap_strips=mask, flight_path_deg=condition["flight_path_deg"],
+                      gravity=flight["gravity"], drags=drags)
 
 
 def _stiffened(section, factor):

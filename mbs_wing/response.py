@@ -28,18 +28,49 @@ class DampedSinusoid:
         return complex(self.sigma, self.omega)
 
 
+def _prony_pole(t, y, n_samples=200):
+    """Dominant complex pole (1/s) of y(t) = Re(A e^{lambda t}) + c from a least-squares
+    second-order linear prediction with offset (Prony) on about n_samples uniform samples, or
+    None when the prediction has no complex pole (a short or heavily damped record is then still
+    characterised, unlike with an FFT peak)."""
+    m = max(1, t.size // n_samples)
+    ts, ys = t[::m], y[::m]
+    if ts.size < 8:
+        return None
+    X = np.column_stack([ys[1:-1], ys[:-2], np.ones(ys.size - 2)])
+    (a1, a2, _), *_ = np.linalg.lstsq(X, ys[2:], rcond=None)
+    z = np.roots([1.0, -a1, -a2])
+    z = z[np.abs(z.imag) > 1e-12]
+    if z.size == 0 or np.any(np.abs(z) == 0):
+        return None
+    lam = np.log(z[0].astype(complex)) / (ts[1] - ts[0])
+    return complex(lam.real, abs(lam.imag))
+
+
 def fit_damped_sinusoid(t, y):
-    """Least-squares fit of one damped sinusoid to the signal y(t), started from the FFT peak
-    (independent of any linear model). Returns a DampedSinusoid."""
+    """Least-squares fit of one damped sinusoid (with offset) to the signal y(t), started from a
+    Prony estimate of its dominant pole, else from the FFT peak (independent of any linear
+    model). Returns a DampedSinusoid."""
     t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
     if t.size < 16:
         raise InputError("response.t", "needs at least 16 samples to fit")
     dt = t[1] - t[0]
-    spectrum = np.abs(np.fft.rfft(y - y.mean()))
-    freqs = 2 * np.pi * np.fft.rfftfreq(y.size, dt)
-    omega0 = freqs[1 + np.argmax(spectrum[1:])]
     model = lambda t_, A, s, w, p, c: A * np.exp(s * t_) * np.cos(w * t_ + p) + c
-    p, _ = curve_fit(model, t, y, p0=[np.abs(y - y.mean()).max(), 0.0, omega0, 0.0, y.mean()], maxfev=20000)
+    lam = _prony_pole(t - t[0], y)
+    if lam is not None:
+        s0, omega0 = lam.real, lam.imag
+    else:
+        spectrum = np.abs(np.fft.rfft(y - y.mean()))
+        freqs = 2 * np.pi * np.fft.rfftfreq(y.size, dt)
+        s0, omega0 = 0.0, freqs[1 + np.argmax(spectrum[1:])]
+    # amplitude and phase for the estimated pole by linear least squares (offset included)
+    tt = t - t[0]
+    basis = np.column_stack([np.exp(s0 * tt) * np.cos(omega0 * tt), -np.exp(s0 * tt) * np.sin(omega0 * tt),
+                             np.ones_like(tt)])
+    (ca, sa, c0), *_ = np.linalg.lstsq(basis, y, rcond=None)
+    A0 = np.hypot(ca, sa) * np.exp(-s0 * t[0])
+    ph0 = np.arctan2(sa, ca) - omega0 * t[0]
+    p, _ = curve_fit(model, t, y, p0=[A0, s0, omega0, ph0, c0], maxfev=20000)
     A, s, w, ph, c = p
     if A < 0:
         A, ph = -A, ph + np.pi

@@ -277,3 +277,26 @@ def test_helios_nonlinear_free_flight_reproduces_the_linear_phugoid(condition, t
     assert (lam.real < 0) == (condition == "empty") and (fit.sigma < 0) == (condition == "empty")
     assert abs(fit.sigma - lam.real) <= 0.05 * abs(lam.real)
     assert abs(fit.omega - lam.imag) <= 0.05 * lam.imag
+
+
+def test_point_drag_adds_its_parasite_drag_to_the_trim_thrust():
+    """A drag point (area x cd = 0.3 m^2 on the reference axis at a node, the flow's dynamic
+    pressure q) raises the trimmed thrust by q area cd / cos(alpha) (thrust along the body axis,
+    drag along the relative wind; closed form, 1 %: the second-order change of the trim angle);
+    on a pod 0.5 m below the axis it also needs a different flap (its moment about the axis).
+    A drag point off the nodes is refused with the field named."""
+    from mbs_wing.flight import PointDrag
+    from mbs_wing.errors import InputError
+    base = flying_wing()
+    t0 = base.trim(SETTINGS)
+    ff = flying_wing()
+    ff._attach_drag(PointDrag("wing", 2.5, area=0.3, cd=1.0), "flight.drag_points[0]")
+    t1 = ff.trim(SETTINGS)
+    q = 0.5 * 1.225 * 15.0 ** 2
+    assert abs((t1.thrust - t0.thrust) - q * 0.3 / np.cos(t1.alpha)) <= 0.01 * q * 0.3
+    pod = flying_wing()
+    pod._attach_drag(PointDrag("wing", 2.5, area=0.3, cd=1.0, offset_S=(0.0, 0.0, -0.5)), "flight.drag_points[0]")
+    t2 = pod.trim(SETTINGS)
+    assert abs(t2.flap - t1.flap) > 1e-3
+    with pytest.raises(InputError, match=r"drag_points\[0\]\.s"):
+        flying_wing()._attach_drag(PointDrag("wing", 2.7, area=0.3, cd=1.0), "flight.drag_points[0]")

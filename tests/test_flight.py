@@ -142,13 +142,13 @@ def test_helios_flying_wing_trim_and_phugoid_strip():
     """Helios-like flying wing (cases/flying_wing.toml, strip theory with the references'
     airfoil data and their unsteady model, Peters' finite-state inflow with 6 states), against
     Patil & Hodges 2006 as carried in the case file: trim angle of attack within 2 % (empty
-    3.06 deg, heavy 4.93 deg), empty flap within 5 % (5.97 deg), phugoid stable when empty and
-    unstable at heavy payload, empty phugoid within 10 % in both parts (-0.108 + 0.142i; measured
-    -0.107 + 0.149i; the references' pod lifting surfaces and pod drag are not modelled), empty
-    short period within 10 % in both parts (-2.74 + 1.76i, the issue's tolerance; measured
-    -2.78 + 1.76i; with exact-Theodorsen lags it is -2.26 + 1.46i: this mode is very sensitive to
-    the lift-deficiency approximation), heavy tip deflection 25-35 % of the half span (29.5 %),
-    and no classical short period at heavy payload."""
+    3.06 deg, heavy 4.93 deg; measured 3.08 / 5.01), empty flap within 5 % (5.97 deg; measured
+    5.69: 4.6 %), phugoid stable when empty and unstable at heavy payload, empty phugoid within
+    10 % in both parts (-0.108 + 0.142i; measured -0.109 + 0.135i), empty short period within
+    10 % in both parts (-2.74 + 1.76i, the issue's tolerance; measured -2.78 + 1.77i; with
+    exact-Theodorsen lags it is -2.27 + 1.47i: this mode is very sensitive to the lift-deficiency
+    approximation), heavy tip deflection 25-35 % of the half span (29.1 %), and no classical
+    short period at heavy payload. The pods' profile drag is in the case ([[flight.drag_points]])."""
     from pathlib import Path
     from mbs_wing.case import load_case
     from mbs_wing.flight_case import flight_point

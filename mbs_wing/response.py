@@ -28,12 +28,14 @@ class DampedSinusoid:
         return complex(self.sigma, self.omega)
 
 
-def _prony_pole(t, y, n_samples=200):
+def _prony_pole(t, y, omega_max, n_samples=200):
     """Dominant complex pole (1/s) of y(t) = Re(A e^{lambda t}) + c from a least-squares
-    second-order linear prediction with offset (Prony) on about n_samples uniform samples, or
-    None when the prediction has no complex pole (a short or heavily damped record is then still
-    characterised, unlike with an FFT peak)."""
-    m = max(1, t.size // n_samples)
+    second-order linear prediction with offset (Prony) on about n_samples uniform samples (at
+    most pi/4 rad of omega_max per sample, so no aliasing), or None when the prediction has no
+    complex pole (a short or heavily damped record is then still characterised, unlike with an
+    FFT peak)."""
+    dt = t[1] - t[0]
+    m = max(1, min(t.size // n_samples, int(np.pi / 4 / max(omega_max * dt, 1e-300))))
     ts, ys = t[::m], y[::m]
     if ts.size < 8:
         return None
@@ -56,13 +58,11 @@ def fit_damped_sinusoid(t, y):
         raise InputError("response.t", "needs at least 16 samples to fit")
     dt = t[1] - t[0]
     model = lambda t_, A, s, w, p, c: A * np.exp(s * t_) * np.cos(w * t_ + p) + c
-    lam = _prony_pole(t - t[0], y)
-    if lam is not None:
-        s0, omega0 = lam.real, lam.imag
-    else:
-        spectrum = np.abs(np.fft.rfft(y - y.mean()))
-        freqs = 2 * np.pi * np.fft.rfftfreq(y.size, dt)
-        s0, omega0 = 0.0, freqs[1 + np.argmax(spectrum[1:])]
+    spectrum = np.abs(np.fft.rfft(y - y.mean()))
+    freqs = 2 * np.pi * np.fft.rfftfreq(y.size, dt)
+    omega_fft = freqs[1 + np.argmax(spectrum[1:])]
+    lam = _prony_pole(t - t[0], y, 2.0 * omega_fft)
+    s0, omega0 = (lam.real, lam.imag) if lam is not None else (0.0, omega_fft)
     # amplitude and phase for the estimated pole by linear least squares (offset included)
     tt = t - t[0]
     basis = np.column_stack([np.exp(s0 * tt) * np.cos(omega0 * tt), -np.exp(s0 * tt) * np.sin(omega0 * tt),

@@ -72,7 +72,8 @@ _SWEEP_FIELDS = (
 
 UNSTEADY_VARIANTS = Field("strip_unsteady_variants", "strings", None, description="also the strip model with "
                           "these unsteady models, 'fit[:n]', 'jones', 'peters:n' (n inflow states) or 'quasi_steady' "
-                          "(sensitivity to the lift-deficiency approximation; JSON <analysis>.strip_unsteady.<variant>)")
+                          "(sensitivity to the lift-deficiency approximation; JSON: flutter "
+                          "<analysis>.strip_unsteady.<variant>, flight_modes strip.unsteady_variants.<variant>.<condition>)")
 
 FLUTTER = Table("Flutter and divergence speed sweeps about the static aeroelastic states.", _SWEEP_FIELDS + (
     UNSTEADY_VARIANTS,
@@ -207,6 +208,13 @@ def strip_unsteady_variant(case, variant, where):
     return other
 
 
+def strip_unsteady_variants(case, name, analysis):
+    """{variant: case copy} of the analysis' strip_unsteady_variants, all checked before any
+    computation (a bad entry must not cost the results of the others)."""
+    return {v: strip_unsteady_variant(case, v, f"analyses.{name}.strip_unsteady_variants[{i}]")
+            for i, v in enumerate(analysis["strip_unsteady_variants"] or [])}
+
+
 def run_flutter(case, name, analysis, out_dir):
     """Flutter/divergence sweeps with each model, figures, convergence tables. JSON:
     <name>.<model>.speed / frequency_rad_s, and top-level divergence.<model>.speed and
@@ -214,6 +222,7 @@ def run_flutter(case, name, analysis, out_dir):
     speeds = _speeds(analysis, f"analyses.{name}")
     aero = _aero(case)
     member = aero["member"]
+    variants = strip_unsteady_variants(case, name, analysis)
     result, divergence, sweeps, figures = {}, {}, {}, []
     settings = StaticSettings(n_steps=analysis["static_steps"])
     loading = {}
@@ -238,10 +247,9 @@ def run_flutter(case, name, analysis, out_dir):
                 cp.model, member, system, sw.flutter.eigenvalue, Path(out_dir) / f"{case.name}_{name}_{kind}_mode.png",
                 f"{case.name}: flutter mode ({kind}, {sw.flutter.speed:.2f} m/s)"))
         result[kind]["convergence"] = _convergence(case, kind, analysis, speeds, settings)
-    if analysis["strip_unsteady_variants"]:
+    if variants:
         result["strip_unsteady"] = {}
-        for i, variant in enumerate(analysis["strip_unsteady_variants"]):
-            other = strip_unsteady_variant(case, variant, f"analyses.{name}.strip_unsteady_variants[{i}]")
+        for variant, other in variants.items():
             sw = sweep(build_coupling(other, "strip"), speeds, n_modes=analysis["n_modes"], static_settings=settings)
             result["strip_unsteady"][variant] = {**(_point(sw.flutter) or {"speed": None, "frequency_rad_s": None}),
                                                  "divergence": sw.divergence.speed if sw.divergence else None}

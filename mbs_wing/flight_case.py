@@ -14,7 +14,7 @@ from .runners import register_runner, RUNNERS
 from .model import build_model
 from .aero_coupling import AeroCoupling, FlowCondition
 from .aero_models import make_operator, nonlinear_strip_model, nonlinear_vlm_model
-from .aeroelastic_case import aero_distribution, strip_unsteady_variant, UNSTEADY_VARIANTS
+from .aeroelastic_case import aero_distribution, strip_unsteady_variants, UNSTEADY_VARIANTS
 from .flight import FreeFlight, Propulsor, PointDrag, TrimSettings
 from .static import StaticSettings
 from .errors import InputError, SolverError
@@ -280,6 +280,7 @@ def run_flight_modes(case, name, analysis, out_dir):
             if c not in known:
                 raise InputError(f"analyses.{name}.conditions", f"unknown condition {c!r}; conditions: {', '.join(known)}")
         conditions = [known[c] for c in analysis["conditions"]]
+    variants = strip_unsteady_variants(case, name, analysis)
     result, top, figures = {}, {}, []
     seeds = {}  # condition name -> last trim found (by any model): the next model starts from it
     for kind in analysis["models"]:
@@ -294,10 +295,9 @@ def run_flight_modes(case, name, analysis, out_dir):
         if analysis["rigid_stiffness_factor"]:
             entry["rigid_aircraft"] = [_guarded(case, c, analysis, analysis["rigid_stiffness_factor"], kind,
                                                 seeds.get(c["name"])) for c in conditions]
-        if kind == "strip" and analysis["strip_unsteady_variants"]:
+        if kind == "strip" and variants:
             entry["unsteady_variants"] = {}
-            for i, variant in enumerate(analysis["strip_unsteady_variants"]):
-                other = strip_unsteady_variant(case, variant, f"analyses.{name}.strip_unsteady_variants[{i}]")
+            for variant, other in variants.items():
                 entry["unsteady_variants"][variant] = {
                     c["name"]: {k: v for k, v in _guarded(other, c, analysis, None, kind, seeds.get(c["name"])).items()
                                 if k in ("phugoid", "short_period", "short_period_real_pair", "phugoid_real_pair",

@@ -300,3 +300,25 @@ def test_point_drag_adds_its_parasite_drag_to_the_trim_thrust():
     assert abs(t2.flap - t1.flap) > 1e-3
     with pytest.raises(InputError, match=r"drag_points\[0\]\.s"):
         flying_wing()._attach_drag(PointDrag("wing", 2.7, area=0.3, cd=1.0), "flight.drag_points[0]")
+
+
+def test_unsteady_variants_are_checked_before_any_computation(tmp_path):
+    """A bad strip_unsteady_variants entry is refused with its index named, before the flight
+    analysis computes anything; good ones set the strip model (peters:n -> n inflow states)."""
+    from pathlib import Path
+    from mbs_wing.case import load_case
+    from mbs_wing.errors import InputError
+    from mbs_wing.aeroelastic_case import strip_unsteady_variants
+    from mbs_wing.flight_case import run_flight_modes
+    text = (Path(__file__).parent / "data" / "small_flying_wing.toml").read_text()
+    path = tmp_path / "v.toml"
+    path.write_text(text + 'strip_unsteady_variants = ["peters:4", "peters"]\n')
+    case = load_case(path)
+    analysis = case.analyses["flight"]
+    with pytest.raises(InputError, match=r"strip_unsteady_variants\[1\]"):
+        run_flight_modes(case, "flight", analysis, tmp_path)
+    good = strip_unsteady_variants(case, "flight", dict(analysis, strip_unsteady_variants=["peters:4", "jones"]))
+    assert good["peters:4"].data["aero"]["strip"]["unsteady"] == "peters"
+    assert good["peters:4"].data["aero"]["strip"]["n_lags"] == 4
+    assert good["jones"].data["aero"]["strip"]["unsteady"] == "jones"
+    assert case.data["aero"]["strip"]["unsteady"] == "quasi_steady"    # the case itself is untouched

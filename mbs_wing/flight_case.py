@@ -313,7 +313,8 @@ def run_flight_modes(case, name, analysis, out_dir):
             Path(out_dir) / f"{case.name}_{name}_{kind}_trim_shape.png", "z_G [m]",
             f"{case.name}: trimmed deformed shape ({kind})", xlabel="y_G [m]"))
         figures.append(_root_locus(points, Path(out_dir) / f"{case.name}_{name}_{kind}_flight_modes.png",
-                                   f"{case.name}: phugoid and short period ({kind})"))
+                                   f"{case.name} ({kind})",
+                                   rigid=[p for p in entry.get("rigid_aircraft", []) if "error" not in p]))
         if analysis["payload_sweep_mass"] and analysis["payload_sweep_values"]:
             base = conditions[0]
             sweep, seed = [], seeds.get(base["name"])
@@ -328,7 +329,7 @@ def run_flight_modes(case, name, analysis, out_dir):
             entry["payload_sweep"] = sweep
             figures.append(_root_locus([p for p in sweep if "error" not in p],
                                        Path(out_dir) / f"{case.name}_{name}_{kind}_payload_locus.png",
-                                       f"{case.name}: flight modes over {analysis['payload_sweep_mass']} mass ({kind})"))
+                                       f"{case.name}, {analysis['payload_sweep_mass']} mass ({kind})", connect=True))
     result["_top_level"] = top
     result["conditions"] = [c["name"] for c in conditions]
     return result, figures
@@ -338,20 +339,33 @@ def _trim_values(point):
     return {k: point["trim"][k] for k in ("alpha", "thrust", "flap")}
 
 
-def _root_locus(points, path, title):
+def _root_locus(points, path, title, rigid=None, connect=False):
+    """Phugoid (left) and short period (right) in the complex plane for each point (condition or
+    payload); connect: join them in order (a sweep); rigid: the same conditions with the stiffened
+    wing (hollow markers); coupled (non-classical) short periods as crosses."""
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7, 5))
-    for key, marker in (("phugoid", "o"), ("short_period", "s")):
-        xy = [(p[key][0], p[key][1], p["name"]) for p in points if p.get(key) is not None]
-        if xy:
-            ax.plot([x for x, _, _ in xy], [y for _, y, _ in xy], marker + "-", label=key)
-            for x, y, label in xy:
-                ax.annotate(label, (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
-    ax.axvline(0.0, color="k", lw=0.8)
-    ax.set_xlabel("Re(lambda), 1/s")
-    ax.set_ylabel("Im(lambda), rad/s")
-    ax.set_title(title)
-    ax.legend()
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5))
+    series = (("phugoid", "o", axes[0]), ("short_period", "s", axes[1]), ("short_period_coupled", "x", axes[1]))
+    for group, filled in ((points, True), (rigid or [], False)):
+        for key, marker, ax in series:
+            xy = [(p[key][0], p[key][1], p["name"]) for p in group if p.get(key) is not None]
+            if not xy:
+                continue
+            label = key.replace("_", " ") + ("" if filled else " (stiffened wing)")
+            style = dict(marker=marker, linestyle="-" if connect else "none", label=label)
+            if not filled:
+                style.update(markerfacecolor="none")
+            ax.plot([x for x, _, _ in xy], [y for _, y, _ in xy], **style)
+            for x, y, name in xy:
+                ax.annotate(name, (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points",
+                            color="k" if filled else "0.5")
+    for ax, what in zip(axes, ("phugoid", "short period")):
+        ax.axvline(0.0, color="k", lw=0.8)
+        ax.set_xlabel("Re(lambda), 1/s")
+        ax.set_ylabel("Im(lambda), rad/s")
+        ax.set_title(f"{title}: {what}")
+        if ax.lines:
+            ax.legend(fontsize=8)
     return plots._save(fig, path)
 
 

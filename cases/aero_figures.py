@@ -31,6 +31,13 @@ from aero_reference import lifting_line_rectangular, theodorsen, wagner  # noqa:
 OUT = os.path.join(os.path.dirname(__file__), "..", "results", "aero")
 
 
+
+def _save(fig, name):
+    """Lay out, write OUT/name (PNG, 130 dpi) and close the figure."""
+    fig.tight_layout()
+    fig.savefig(os.path.join(OUT, name), dpi=130)
+    plt.close(fig)
+
 def spanwise_lift():
     a = np.radians(2.0)
     V = np.array([np.cos(a), 0.0, np.sin(a)])
@@ -68,9 +75,7 @@ def spanwise_lift():
     ax.set_ylabel("L'(y) / (L / b)")
     ax.legend(fontsize=8)
     ax.set_title("Spanwise lift distribution")
-    fig.tight_layout()
-    fig.savefig(os.path.join(OUT, "spanwise_lift.png"), dpi=130)
-    plt.close(fig)
+    _save(fig, "spanwise_lift.png")
 
 
 def _vlm(AR, Nh=8, M=16, wake_chords=100.0):
@@ -111,9 +116,7 @@ def wagner_fig():
     ax.set_ylim(0.4, 1.02)
     ax.legend(fontsize=8)
     ax.set_title("Indicial lift: step in incidence")
-    fig.tight_layout()
-    fig.savefig(os.path.join(OUT, "wagner.png"), dpi=130)
-    plt.close(fig)
+    _save(fig, "wagner.png")
 
 
 def theodorsen_fig():
@@ -152,9 +155,7 @@ def theodorsen_fig():
     a2.set_xlabel("k = omega b / V")
     a1.legend(fontsize=8)
     a1.set_title("Plunge: lift transfer function")
-    fig.tight_layout()
-    fig.savefig(os.path.join(OUT, "theodorsen.png"), dpi=130)
-    plt.close(fig)
+    _save(fig, "theodorsen.png")
 
 
 def lattice_fig():
@@ -185,9 +186,7 @@ def lattice_fig():
     ax.set_zlabel("z (m)")
     ax.set_box_aspect((np.ptp(uv.wake_grids[0][..., 0]) + 2, 16, 3))
     ax.set_title("Wing + tail lattice (black: panels, blue: vortex rings, red: collocation) with wake")
-    fig.tight_layout()
-    fig.savefig(os.path.join(OUT, "lattice_3d.png"), dpi=130)
-    plt.close(fig)
+    _save(fig, "lattice_3d.png")
 
 
 def convergence_table():

@@ -229,7 +229,8 @@ class SteadyResult:
     """Steady VLM solution. gamma (P,) ring circulations (m^2/s), normalwash (P,) m/s,
     segment forces (G,3) N, panel_force_G (P,3) N, total_force_G (3,) N,
     total_moment_G (3,) N m about ``moment_point_G``, strip loads via :meth:`strip_loads`,
-    induced drag (Trefftz plane) ``induced_drag_trefftz`` N (modelled surfaces only)."""
+    induced drag (Trefftz plane) ``induced_drag_trefftz`` N (modelled surfaces only) and its
+    distribution over the strips ``induced_drag_trefftz_strips`` (S,) N (by trailing-edge panel)."""
     lattice: Lattice
     gamma: np.ndarray
     normalwash: np.ndarray
@@ -242,6 +243,7 @@ class SteadyResult:
     rho: float
     v_ref_G: np.ndarray
     induced_drag_trefftz: float
+    induced_drag_trefftz_strips: np.ndarray = None
 
     def strip_loads(self) -> StripLoads:
         """Forces and moments (S,3) per strip about the strip reference points."""
@@ -422,26 +424,29 @@ class SteadyVLM:
         F = f_seg.sum(axis=0)
         Mo = np.cross(seg.mid_G - mp, f_seg).sum(axis=0)
         v_ref = v_c.mean(axis=0) if v_ref_G is None else np.asarray(v_ref_G, float)
-        di = self._trefftz_drag(gamma, rho, v_ref)
+        di_strips = self._trefftz_drag(gamma, rho, v_ref)
         return SteadyResult(lattice=lat, gamma=gamma, normalwash=w, segments=seg,
                             segment_force_G=f_seg, panel_force_G=f_pan, total_force_G=F,
                             total_moment_G=Mo, moment_point_G=mp, rho=float(rho),
-                            v_ref_G=v_ref, induced_drag_trefftz=di)
+                            v_ref_G=v_ref, induced_drag_trefftz=float(di_strips.sum()),
+                            induced_drag_trefftz_strips=di_strips)
 
     def _trefftz_drag(self, gamma, rho, v_ref_G):
-        """Induced drag (N) of the modelled surfaces in the Trefftz plane normal to v_ref."""
+        """Induced drag (S,) N of the strips of the modelled surfaces in the Trefftz plane
+        normal to v_ref: -rho/2 Gamma_te (v_induced . n) ds of each trailing-edge panel."""
         ev = v_ref_G / np.linalg.norm(v_ref_G)
         pts, strengths, segs = [], [], []
         for s in self.lattice.surfaces:
             M, Ns = s.n_chordwise, s.n_spanwise
-            g_te = gamma[s.panel_slice].reshape(M, Ns)[-1]
+            te_panels = np.arange(s.panel_slice.start, s.panel_slice.stop).reshape(M, Ns)[-1]
+            g_te = gamma[te_panels]
             te = s.te_ring_G
             tp = te - np.outer(te @ ev, ev)               # projection on the Trefftz plane
             gl = np.concatenate([[0.0], g_te])
             gr = np.concatenate([g_te, [0.0]])
             pts.append(tp)
             strengths.append(gl - gr)                      # downstream-directed trailing strength
-            segs.append((tp[:-1], tp[1:], g_te))
+            segs.append((tp[:-1], tp[1:], g_te, self.lattice.panel_strip[te_panels]))
         P = np.vstack(pts)
         Gm = np.concatenate(strengths)
         if self.lattice.mirror_plane == "xz":
@@ -450,8 +455,8 @@ class SteadyVLM:
             Pm = Pm - np.outer(Pm @ ev, ev)
             P = np.vstack([P, Pm])
             Gm = np.concatenate([Gm, -Gm])
-        D = 0.0
-        for a, b, g in segs:
+        D = np.zeros(self.lattice.n_strips)
+        for a, b, g, strips in segs:
             mid = 0.5 * (a + b)
             r = mid[:, None, :] - P[None]
             r2 = np.einsum("qsi,qsi->qs", r, r)
@@ -459,8 +464,8 @@ class SteadyVLM:
                           np.cross(ev[None, None, :], r))
             dl = b - a
             nrm = np.cross(ev[None, :], dl)               # (segment normal) x |dl|
-            D += -0.5 * rho * np.sum(g * np.einsum("qi,qi->q", v, nrm))
-        return float(D)
+            np.add.at(D, strips, -0.5 * rho * g * np.einsum("qi,qi->q", v, nrm))
+        return D
 
 
 def solve_steady(lattice: Lattice, v_onset, rho, wake_direction=None, wake_length=None,

@@ -57,7 +57,8 @@ def nonlinear_strip_model(provider):
 
 
 def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=4, mirror_plane=None, cd0=0.0,
-                        flap_hinge_chord=None, flap_strips=None, chord_spacing="uniform", airfoil=None):
+                        flap_hinge_chord=None, flap_strips=None, chord_spacing="uniform", airfoil=None,
+                        induced_drag="near_field"):
     """Nonlinear steady VLM loads for AeroCoupling(steady_model=...): the lattice is rebuilt on
     the deformed member at every evaluation (node positions and section frames), the onset
     velocity at each collocation point is the air velocity minus the rigid motion of its strip
@@ -66,7 +67,12 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=4, mirro
     along the in-plane flow of each strip. Loads are returned about the element midpoints.
     airfoil: optional strip-theory provider of make_operator (the [aero.strip] section data):
     its camber moment cm0 and its table flap derivatives are added per strip
-    (StripTheory.airfoil_increments) and the lattice then has no control surface."""
+    (StripTheory.airfoil_increments) and the lattice then has no control surface.
+    induced_drag: 'near_field' (the Kutta-Joukowski forces as they are) or 'trefftz' (the force
+    component of each strip along the free stream replaced by its Trefftz-plane induced drag:
+    near-field drag of a coarse, kinked lattice can even be a thrust)."""
+    if induced_drag not in ("near_field", "trefftz"):
+        raise InputError("aero.vlm.induced_drag", f"must be 'near_field' or 'trefftz', got {induced_drag!r}")
     from aero.lattice import ControlSurface, build_lattice_from_sections
     from aero.vlm_steady import solve_steady
     from aero.errors import AeroInputError
@@ -105,6 +111,11 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=4, mirro
                            deflections=deflections)
         loads = res.strip_loads()
         F = loads.force_G.copy()
+        if induced_drag == "trefftz":
+            # along the mean relative wind (the Trefftz plane of the solution), not the air
+            # velocity: the lift tilts with the relative wind when the aircraft moves
+            e_V = res.v_ref_G / np.linalg.norm(res.v_ref_G)
+            F += (res.induced_drag_trefftz_strips - F @ e_V)[:, None] * e_V
         M = loads.moment_G + np.cross(lat.strip_ref_G - frames.r_G, loads.force_G)
         if cd0:
             n, c = frames.normal_G, frames.chord_G

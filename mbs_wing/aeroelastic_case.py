@@ -43,6 +43,9 @@ VLM = Table("Vortex-lattice settings (continuous-time state space with wake stat
     Field("spanwise_subdivisions", "integer", 1, description="spanwise panels per beam element", ge=1),
     Field("chord_spacing", "string", "uniform", choices=("uniform", "cosine")),
     Field("wake_length_chords", "number", 20.0, "chords", "wake length", gt=0),
+    Field("induced_drag", "string", "trefftz", description="free-flight VLM loads: each strip's force along "
+          "the free stream from the Trefftz plane ('trefftz') or the near-field Kutta-Joukowski force "
+          "('near_field')", choices=("trefftz", "near_field")),
 ))
 
 AERO = Table("Aerodynamics of one member (strips = its beam elements).", (
@@ -166,6 +169,7 @@ def build_coupling(case, kind, elements=None, root_angle_deg=0.0, speed=None, vl
                              "free-flight conditions ([[flight.conditions]]) only; set it to 'none' here")
     else:
         options = {**aero["vlm"], **(vlm_overrides or {})}
+        options.pop("induced_drag", None)   # steady free-flight loads only
         if aero["mirror_plane"] != "none":
             options["mirror_plane"] = aero["mirror_plane"]
     chord, ref = aero_distribution(model, aero)

@@ -166,6 +166,7 @@ def build_free_flight(case, condition, stiffness_factor=None, kind="strip"):
         steady = nonlinear_strip_model(provider)
     else:
         vlm = dict(aero["vlm"])
+        induced_drag = vlm.pop("induced_drag")
         provider = make_operator(model, member, "vlm", chord, ref, mirror_plane=mirror, **vlm)
         airfoil = None
         if flight["vlm_airfoil_corrections"]:
@@ -173,7 +174,8 @@ def build_free_flight(case, condition, stiffness_factor=None, kind="strip"):
                                     **strip_options(aero, flight, condition, compressible=False))
         steady = nonlinear_vlm_model(model, member, chord, ref, n_chordwise=vlm["n_chordwise"], mirror_plane=mirror,
                                      cd0=aero["strip"]["cd0"], flap_hinge_chord=flight["flap_hinge_chord"],
-                                     flap_strips=mask, chord_spacing=vlm["chord_spacing"], airfoil=airfoil)
+                                     flap_strips=mask, chord_spacing=vlm["chord_spacing"], airfoil=airfoil,
+                                     induced_drag=induced_drag)
     V, rho = condition_flow(flight, condition)
     cp = AeroCoupling(model, member, FlowCondition(V, rho), provider, steady_model=steady)
     cp.chord = float(np.mean(chord))

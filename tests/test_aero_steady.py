@@ -238,3 +238,22 @@ def test_circular_wing_exact_lifting_surface():
     rich = vals[2] + (vals[2] - vals[1]) / (120 / 80 - 1)
     print("circular wing CL_alpha:", vals, "Richardson:", rich)
     assert rich == pytest.approx(1.790, rel=0.01)
+
+
+def test_trefftz_drag_per_strip_follows_the_elliptic_loading():
+    """Elliptic AR 8 wing: the downwash in the Trefftz plane is uniform, so each strip's induced
+    drag is its lift times the induced angle CL / (pi AR) (closed form of lifting-line theory):
+    D_j / L_j within 3 % of CL / (pi AR) over the inner 70 % of the span (measured 0.97-1.02;
+    towards the cosine-spaced tips the attribution of the trailing-edge panel's Gamma w to its
+    strip deviates, the total keeps e = 1.015), and the strips sum to the total Trefftz drag."""
+    lat, S, _, _ = elliptic(8, 80, 4)
+    res = solve_steady(lat, V_ALPHA, 1.0)
+    co = res.coefficients(S_ref=S)
+    d = res.induced_drag_trefftz_strips
+    assert d.sum() == pytest.approx(res.induced_drag_trefftz, rel=1e-12)
+    e_L = np.array([-np.sin(ALPHA), 0.0, np.cos(ALPHA)])
+    lift = res.strip_loads().force_G @ e_L
+    y = lat.strip_ref_G[:, 1]
+    inner = np.abs(y) < 0.35 * 8.0
+    ratio = d[inner] / lift[inner]
+    np.testing.assert_allclose(ratio, co["CL"] / (np.pi * 8), rtol=0.03)

@@ -15,6 +15,26 @@ segments plus the unsteady (added-mass) pressure term rho dGamma_p/dt A_p n_p on
 part of the wing surface (Katz & Plotkin 2001, eq. 13.37); dGamma_b/dt follows from
 dw/dt and dGamma_w/dt, so  y = C x + D u + E du/dt.
 
+Trailing-edge correction (default; WakeSettings / UnsteadyVLM ``trailing_edge_correction``):
+an empirical correction found in this project's own study, not a published scheme. In the 2-D
+limit (AR 1000, against Theodorsen's function from Hankel functions) the lift of the plain
+lattice leads Theodorsen's by about k / (2 M) rad (M chordwise panels; complex lift error of
+plunge at k = 0.33: 5.4 / 2.6 / 1.5 % at M = 4 / 8 / 16, almost all phase), and the error
+behaves like an extra force rho (Delta_TE / 4) dGamma_TE/dt per unit span at the trailing
+edge (Delta_TE the trailing-edge panel length: the bound circulation is about a quarter-panel
+convection time early; at low reduced frequency the error's centre of pressure sits at the
+trailing edge, moving forward to about 80 % chord at k = 0.5). The unsteady pressure term,
+the apparent mass, the wake length and growth are not the cause. The correction subtracts that
+force, -rho (Delta_TE / 4) b n per unit dGamma_TE/dt of each trailing-edge ring (b its span, n
+the panel normal), at the midpoint of the panel's trailing edge, in the rate-output matrix: C,
+D and E change, A and B (the states) and every steady result (the divergence speed) do not.
+Measured (tests/test_aero_unsteady.py): the plunge lift error at k = 0.33 falls to 1.7 / 0.7 /
+0.5 % (the last on the finite wake's floor), the largest lift / moment error of plunge and
+pitch for k <= 0.5 from 8.8 / 4.4 / 2.3 % to 3.4 / 1.5 / 0.7 % at M = 4 / 8 / 16, Sears from
+9.2 / 4.2 / 1.9 % to 3.7 / 1.7 / 0.7 %; coupled flutter speeds converge in M at about third
+order instead of 0.6 (README, "VLM discretisation and convergence"). The remaining error
+still falls like 1/M at high k (about 7 % at k = 1, M = 4).
+
 Inputs: 'normalwash' (P values at the collocation points, m/s) or 'kinematics'
 (u = [w_ref (S), w_slope (S)], see Lattice.kinematics_to_normalwash). Outputs: 'section'
 (y = [F_n (S) N, M_ref (S) N m nose-up about e_span]) or 'full' (y = [F_G (3S, strip-major),
@@ -131,6 +151,8 @@ class WakeSettings:
         reach ``length_chords``; uniform if n_panels * first_panel >= length).
     convection_order: 1 or 2, order of the upwind finite-difference transport scheme.
     panels: alias of ``n_panels`` (so that a keyword ``wake_panels`` maps onto it).
+    trailing_edge_correction: subtract rho (Delta_TE / 4) dGamma_TE/dt per unit span at each
+        trailing-edge ring (module docstring; default True, False: the uncorrected lattice).
     """
     length_chords: Optional[float] = None
     first_panel_chords: Optional[float] = None
@@ -138,6 +160,7 @@ class WakeSettings:
     n_panels: Optional[int] = None
     convection_order: int = 2
     panels: Optional[int] = None
+    trailing_edge_correction: bool = True
 
     def __post_init__(self):
         if self.panels is not None:
@@ -234,11 +257,12 @@ class UnsteadyVLM:
     wake: :class:`WakeSettings`; convenience keywords ``wake_length_chords``, ``wake_panels``,
     ``wake_first_panel_chords``, ``wake_growth``, ``convection_order`` override its fields.
     deflections: reference control deflections {name: rad} (normals rotated).
+    trailing_edge_correction: overrides the field of ``wake`` (default True, module docstring).
     """
 
     def __init__(self, lattice: Lattice, V_inf_G, rho, wake: Optional[WakeSettings] = None,
                  wake_length_chords=None, wake_panels=None, wake_first_panel_chords=None,
-                 wake_growth=None, convection_order=None, deflections=None):
+                 wake_growth=None, convection_order=None, deflections=None, trailing_edge_correction=None):
         if not isinstance(lattice, Lattice):
             raise AeroInputError("lattice: must be an aero.lattice.Lattice")
         V = np.asarray(V_inf_G, float)
@@ -252,11 +276,14 @@ class UnsteadyVLM:
         ws = WakeSettings() if wake is None else WakeSettings(**vars(wake))
         for k, v in dict(length_chords=wake_length_chords, n_panels=wake_panels,
                          first_panel_chords=wake_first_panel_chords, growth=wake_growth,
-                         convection_order=convection_order).items():
+                         convection_order=convection_order,
+                         trailing_edge_correction=trailing_edge_correction).items():
             if v is not None:
                 setattr(ws, k, v)
         if ws.convection_order not in (1, 2, 3):
             raise AeroInputError("convection_order: must be 1, 2 or 3")
+        if not isinstance(ws.trailing_edge_correction, (bool, np.bool_)):
+            raise AeroInputError("trailing_edge_correction: must be true or false")
         self.lattice = lattice
         self.V_inf_G = V
         self.V = float(np.linalg.norm(V))
@@ -373,7 +400,33 @@ class UnsteadyVLM:
                 np.add.at(Gc, (r, np.repeat(idx[ok][:, None], r.shape[1], 1)), v)
         rows, vals = rows_vals(ps, fr, cent - lat.strip_ref_G[ps])
         np.add.at(Gr, (rows, np.repeat(np.arange(P)[:, None], rows.shape[1], 1)), vals)
+        if self.wake.trailing_edge_correction:
+            te, vec, point = self._trailing_edge_correction(seg)
+            rows, vals = rows_vals(ps[te], vec, point - lat.strip_ref_G[ps[te]])
+            np.add.at(Gr, (rows, np.repeat(te[:, None], rows.shape[1], 1)), vals)
         return Gc, Gr
+
+    def _trailing_edge_correction(self, seg):
+        """(te (T,), force (T,3), point (T,3)): force per unit dGamma/dt of each trailing-edge
+        ring, -rho (Delta_TE / 4) b n (Delta_TE the trailing-edge panel's chordwise length, the
+        mean of its two chordwise edges; b the span, normal to the stream, of the ring's bound
+        spanwise segment; n the panel normal), acting at the midpoint of the panel's trailing
+        edge (where the lattice's low-frequency load error acts, module docstring)."""
+        te_all, d_te, p_te = [], [], []
+        for s in self.lattice.surfaces:
+            pg = s.panel_grid_G
+            te_all.append(te_panel_indices(s))
+            edge = np.linalg.norm(pg[-1] - pg[-2], axis=-1)          # (Ns+1,) chordwise edges
+            d_te.append(0.5 * (edge[:-1] + edge[1:]))
+            p_te.append(0.5 * (pg[-1, :-1] + pg[-1, 1:]))
+        te, d_te, p_te = np.concatenate(te_all), np.concatenate(d_te), np.vstack(p_te)
+        # the spanwise bound segment whose '+' ring is the TE ring (row M-1 of the ring grid)
+        sp = np.flatnonzero(seg.spanwise)
+        where = np.full(self.lattice.n_panels, -1)
+        where[seg.plus[sp]] = sp
+        b = np.linalg.norm(np.cross(self.e_V[None, :], seg.dl_G[where[te]]), axis=-1)
+        vec = -self.rho * (0.25 * d_te * b)[:, None] * self.normals_G[te]
+        return te, vec, p_te
 
     # ---------------------------------------------------------------- public
     @limited

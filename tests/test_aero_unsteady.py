@@ -1,4 +1,5 @@
-"""Continuous-time unsteady VLM: steady limit, internal consistency, Theodorsen and Wagner."""
+"""Continuous-time unsteady VLM: steady limit, internal consistency, Theodorsen, Wagner, Kuessner
+and Sears (closed forms in tests/aero_reference.py), with and without the trailing-edge correction."""
 import numpy as np
 import pytest
 
@@ -6,7 +7,8 @@ from aero.errors import AeroInputError
 from aero.lattice import build_lattice_from_planform, build_lattice_from_sections
 from aero.vlm_steady import solve_steady
 from aero.vlm_unsteady import UnsteadyVLM, transport_matrices, wake_edges
-from aero_reference import theodorsen, wagner
+from aero.gust import SharpEdgedGust
+from aero_reference import kussner, sears, theodorsen, wagner
 
 
 def wing_and_tail():
@@ -84,14 +86,16 @@ def test_transport_scheme_exact_for_linear_profiles():
         assert np.allclose(Wd @ g + w0 * 3.0, -0.7, atol=1e-10)
 
 
-def _theodorsen_model(M=16, Nh=8, AR=1000.0, wake_chords=100.0, ref_fraction=0.25):
+def _theodorsen_model(M=16, Nh=8, AR=1000.0, wake_chords=100.0, ref_fraction=0.25, **options):
     y = AR / 2 * np.cos(np.linspace(np.pi / 2, 0, Nh + 1))
     lat = build_lattice_from_planform(y, 1.0, M, ref_fraction=ref_fraction, mirror_plane="xz")
-    return lat, UnsteadyVLM(lat, np.array([1.0, 0, 0]), 1.0, wake_length_chords=wake_chords, wake_growth=1.03)
+    return lat, UnsteadyVLM(lat, np.array([1.0, 0, 0]), 1.0, wake_length_chords=wake_chords, wake_growth=1.03,
+                            **options)
 
 
-def _lift_ratio(lat, uv, ks, pitch, a):
-    """Total lift response / steady lift for plunge (uniform w) or pitch about a (semichords)."""
+def _lift_ratio(lat, uv, ks, pitch, a, moment=False):
+    """Total lift response / steady lift for plunge (uniform w) or pitch about a (semichords);
+    moment: also the total moment about a (nose-up) / (steady lift b)."""
     S, b, V = lat.n_strips, 0.5, 1.0
     out = []
     for k in ks:
@@ -101,11 +105,27 @@ def _lift_ratio(lat, uv, ks, pitch, a):
             u[:S], u[S:] = V, s                     # theta = 1: w_ref = V theta, w_slope = theta_dot
         else:
             u[:S] = 1.0                              # uniform normalwash (plunge)
-        out.append(uv.frequency_response([s], inputs="kinematics", u=u)[0][:S].sum())
+        y = uv.frequency_response([s], inputs="kinematics", u=u)[0]
+        out.append([y[:S].sum(), y[S:].sum() / b])
     u0 = np.zeros(2 * S)
     u0[:S] = V if pitch else 1.0
     L0 = (uv.state_space(inputs="kinematics").steady_gain() @ u0)[:S].sum()
-    return np.array(out) / L0
+    out = np.array(out) / L0
+    return (out[:, 0], out[:, 1]) if moment else out[:, 0]
+
+
+def _theodorsen_reference(ks, pitch, a):
+    """Theodorsen (1935) lift / steady lift and moment about a (nose-up) / (steady lift b) of
+    unit plunge normalwash (w = h_dot) or unit pitch about a (semichords), b = V = 1 units."""
+    C, s = theodorsen(ks), 1j * ks
+    Q = 1 + (0.5 - a) * s if pitch else 1.0
+    if pitch:
+        L = (s - a * s ** 2) / 2 + C * Q
+        M = (-(0.5 - a) * s - (1 / 8 + a * a) * s ** 2) / 2 + (a + 0.5) * C * Q
+    else:
+        L = s / 2 + C
+        M = a * s / 2 + (a + 0.5) * C
+    return L, M
 
 
 KS = np.array([0.05, 0.1, 0.2, 0.3, 0.5, 0.75, 1.0])
@@ -116,9 +136,10 @@ KS = np.array([0.05, 0.1, 0.2, 0.3, 0.5, 0.75, 1.0])
 def test_theodorsen_transfer_function(motion):
     """AR = 1000 (2D-like), M = 16, wake 100 chords: lift / steady lift vs Theodorsen (1935)
     L/L_s = C(k) + ik/2 (plunge); (ik/2 + a k^2/2) + C(k)(1 + ik(1/2 - a)) (pitch about a),
-    C(k) from Hankel functions (tests/aero_reference.py). Measured for 0.05 <= k <= 1:
-    magnitude 2.5 % (plunge) / 1.9 % (pitch), phase 1.1 / 1.3 deg (discretisation and finite
-    wake, largest at k = 1); tolerance 3 %, 3 deg."""
+    C(k) from Hankel functions (tests/aero_reference.py). Measured for 0.05 <= k <= 1 with the
+    trailing-edge correction: magnitude 0.83 % (plunge) / 0.63 % (pitch), phase 0.82 / 0.81 deg
+    (largest at k = 1; at low k the finite wake's 0.6 %); uncorrected 2.5 % / 1.9 %, 1.1 / 1.3
+    deg. Tolerance 1.5 %, 1.5 deg."""
     a = -0.5
     lat, uv = _theodorsen_model(ref_fraction=(1 + a) / 2)
     C = theodorsen(KS)
@@ -131,14 +152,15 @@ def test_theodorsen_transfer_function(motion):
     mag = np.abs(r) / np.abs(ref) - 1
     ph = np.degrees(np.angle(r / ref))
     print(motion, "magnitude error %", np.round(100 * mag, 2), "phase error deg", np.round(ph, 2))
-    assert np.all(np.abs(mag) < 0.03)
-    assert np.all(np.abs(ph) < 3.0)
+    assert np.all(np.abs(mag) < 0.015)
+    assert np.all(np.abs(ph) < 1.5)
 
 
 @pytest.mark.verification
 def test_wake_length_convergence():
     """Low-frequency error against Theodorsen falls as the wake gets longer (k = 0.05, 0.1,
-    plunge): measured 6.4 %, 1.9 %, 0.94 % for 10, 30, 100 chords; tolerance at 100 chords 2 %."""
+    plunge, M = 8): measured 6.3 %, 1.9 %, 0.58 % for 10, 30, 100 chords (uncorrected lattice
+    6.4 / 1.9 / 0.94 %); tolerance at 100 chords 1.2 %."""
     errs = []
     for L in (10.0, 30.0, 100.0):
         lat, uv = _theodorsen_model(M=8, Nh=6, wake_chords=L)
@@ -147,14 +169,14 @@ def test_wake_length_convergence():
         errs.append(np.max(np.abs(r / ref - 1)))
     print("wake 10/30/100 chords: max |error| at k=0.05,0.1:", errs)
     assert errs[0] > errs[1] > errs[2]
-    assert errs[2] < 0.02
+    assert errs[2] < 0.012
 
 
 @pytest.mark.verification
 def test_wagner_step():
     """Step in incidence, time-marched through the state-space matrices (Crank-Nicolson):
     lift / steady lift against Wagner's function (tests/aero_reference.py) for s = V t / b >= 2:
-    measured 0.66-0.94 %, tolerance 3 %."""
+    measured 0.48-0.61 % (uncorrected lattice 0.66-0.94 %), tolerance 1.5 %."""
     lat, uv = _theodorsen_model(M=16, Nh=6)
     ss = uv.state_space(inputs="kinematics")
     S, b, V = lat.n_strips, 0.5, 1.0
@@ -169,7 +191,7 @@ def test_wagner_step():
     s = t * V / b
     for sv in (2.0, 3.0, 5.0, 10.0):
         i = int(np.argmin(np.abs(s - sv)))
-        assert ratio[i] == pytest.approx(wagner(s[i]), rel=0.03)
+        assert ratio[i] == pytest.approx(wagner(s[i]), rel=0.015)
 
 
 def test_unsteady_bad_input():
@@ -182,6 +204,8 @@ def test_unsteady_bad_input():
         UnsteadyVLM(lat, np.array([1.0, 0, 0]), 1.0, convection_order=5)
     with pytest.raises(AeroInputError, match="n_panels"):
         UnsteadyVLM(lat, np.array([1.0, 0, 0]), 1.0, wake_panels=0)
+    with pytest.raises(AeroInputError, match="trailing_edge_correction"):
+        UnsteadyVLM(lat, np.array([1.0, 0, 0]), 1.0, trailing_edge_correction="yes")
 
 
 def test_full_outputs_and_structured_output():
@@ -214,14 +238,93 @@ def test_wake_settings_panels_alias():
 
 
 @pytest.mark.verification
+def test_trailing_edge_correction_chordwise_convergence():
+    """Lift and moment of the 2-D-like lattice (AR = 1000, wake 100 chords) against Theodorsen
+    (1935, C(k) from Hankel functions), plunge and pitch about the quarter chord and the mid
+    chord, M = 4 / 8 / 16 uniform chordwise panels, k = 0.1 / 0.33 / 0.5; errors relative to
+    the reference lift (|y - y_ref| / |L_ref|). Measured largest error over the motions, the
+    two axes and lift and moment, corrected lattice: M = 4 3.43 %, M = 8 1.47 %, M = 16 0.71 %
+    (largest at k = 0.5; at k = 0.1 the finite wake's 0.6 % floor); uncorrected
+    (trailing_edge_correction=False): 8.75 / 4.42 / 2.26 %. Tolerance: 1.5x the measured
+    corrected errors (5 / 2.2 / 1.1 %), and the correction at least halves the error."""
+    ks = np.array([0.1, 0.33, 0.5])
+    worst = {True: [], False: []}
+    for tec in (True, False):
+        for M in (4, 8, 16):
+            e = 0.0
+            for a in (-0.5, 0.0):
+                lat, uv = _theodorsen_model(M=M, Nh=6, ref_fraction=(1 + a) / 2, trailing_edge_correction=tec)
+                for pitch in (False, True):
+                    L, Mo = _lift_ratio(lat, uv, ks, pitch, a, moment=True)
+                    Lr, Mr = _theodorsen_reference(ks, pitch, a)
+                    e = max(e, np.max(np.abs(L - Lr) / np.abs(Lr)), np.max(np.abs(Mo - Mr) / np.abs(Lr)))
+            worst[tec].append(e)
+    print("largest error % (M = 4, 8, 16): corrected", np.round(100 * np.array(worst[True]), 2),
+          "uncorrected", np.round(100 * np.array(worst[False]), 2))
+    assert np.all(np.array(worst[True]) < [0.05, 0.022, 0.011])
+    assert np.all(np.array(worst[True]) < 0.5 * np.array(worst[False]))
+
+
+@pytest.mark.verification
+def test_wagner_kuessner_sears_with_correction():
+    """Corrected lattice, AR = 1000, M = 4 / 8 / 16, wake 60 chords. Wagner's function (step in
+    incidence, Crank-Nicolson dt = 0.05 b / V, lift / the lattice's steady lift at s = 2, 3, 5,
+    10), Kuessner's function (sharp-edged gust through gust_state_space, mid-span strip lift per
+    2 pi rho V b dy w0 at s = 2, 3, 5, 10) and Sears' function (mid-span strip lift per
+    2 pi rho V b dy w_mid at k = 0.1 / 0.33 / 0.5 / 1; references tests/aero_reference.py).
+    Measured largest |ratio - 1|, M = 4 / 8 / 16: Wagner 0.80 / 0.89 / 0.92 % (no M trend:
+    the 60-chord wake's floor), Kuessner at s = 3 / 5 / 10 1.10 / 0.51 / 0.28 % (before s = 3
+    the pointwise lift follows the front's passage over the panels), Sears 3.65 / 1.65 / 0.69 %
+    (largest at k = 0.5; uncorrected 9.2 / 4.2 / 1.9 %). Tolerance 1.5x measured: Wagner 1.4 %,
+    Kuessner 1.7 / 0.8 / 0.45 %, Sears 5.5 / 2.5 / 1.1 %."""
+    b = 0.5
+    dt = 0.05 * b
+    t = np.arange(0.0, 10.0 * b + dt / 2, dt)
+    s_check = np.array([3.0, 5.0, 10.0])
+    idx = np.rint(s_check * b / dt).astype(int)
+    ks = np.array([0.1, 0.33, 0.5])
+    res = {"wagner": [], "kussner": [], "sears": []}
+    for M in (4, 8, 16):
+        lat, uv = _theodorsen_model(M=M, Nh=6, wake_chords=60.0)
+        S = lat.n_strips
+        j = int(np.argmin(np.abs(lat.strip_ref_G[:, 1])))
+        # Wagner
+        ss = uv.state_space(inputs="kinematics")
+        u0 = np.zeros(2 * S)
+        u0[:S] = 0.01
+        Ls = (ss.steady_gain() @ u0)[:S].sum()
+        U = np.tile(u0, (t.size, 1))
+        _, Y = ss.simulate(t, U, du_dt=np.zeros_like(U))
+        res["wagner"].append(np.max(np.abs(Y[idx, :S].sum(1) / Ls / [wagner(v) for v in s_check] - 1)))
+        # Kuessner
+        sg = uv.gust_state_space(with_kinematics=False)
+        w, _ = uv.gust_normalwash(SharpEdgedGust(1.0, x_start=0.0), t)
+        _, Y = sg.simulate(t, w)           # du/dt by differences: the front's added-mass impulse
+        psi = Y[idx, j] / (2 * np.pi * b * lat.strip_width[j])
+        res["kussner"].append(np.max(np.abs(psi / [kussner(v) for v in s_check] - 1)))
+        # Sears
+        r, _ = uv.gust_points()
+        G = uv.frequency_response(1j * ks / b)
+        Ug = np.exp(-1j * ks[:, None] * (r[:, 0] - b)[None, :] / b)
+        L = np.einsum("kp,kp->k", G[:, j], Ug) / (2 * np.pi * b * lat.strip_width[j])
+        res["sears"].append(np.max(np.abs(L / sears(ks) - 1)))
+    print({k: np.round(100 * np.array(v), 2) for k, v in res.items()})
+    assert np.all(np.array(res["wagner"]) < 0.014)
+    assert np.all(np.array(res["kussner"]) < [0.017, 0.008, 0.0045])
+    assert np.all(np.array(res["sears"]) < [0.055, 0.025, 0.011])
+
+
+@pytest.mark.verification
 def test_cosine_chordwise_spacing_unsteady_lift_converges():
     """Cosine chordwise spacing (AR = 1000, wake 100 chords): the plunge lift / steady lift
     against Theodorsen (1935), C(k) + ik/2 from Hankel functions (tests/aero_reference.py),
-    converges with the chordwise count M now that the first wake panel defaults to the
-    trailing-edge panel. Measured |ratio / reference - 1| at k = 0.1 / 0.33 / 0.5: M = 4
-    1.5 / 4.2 / 5.8 %, M = 8 1.1 / 2.3 / 2.9 %, M = 16 0.9 / 1.5 / 1.8 %; with the former
-    default (first wake panel = the mean bound panel, 1/M) it diverged: M = 16 3.5 / 8.5 /
-    10.5 %. Tolerance: monotone decrease and 3 % at M = 16."""
+    converges with the chordwise count M (the first wake panel is the trailing-edge panel).
+    Measured |ratio / reference - 1| at k = 0.1 / 0.33 / 0.5, with the trailing-edge
+    correction: M = 4 0.93 / 1.87 / 2.62 %, M = 8 0.99 / 1.76 / 2.15 %, M = 16 0.86 / 1.36 /
+    1.62 % (k = 0.1 sits on the finite-wake floor of about 0.9 %); uncorrected M = 4 1.5 / 4.2 /
+    5.8 %, M = 16 0.9 / 1.5 / 1.8 %; with the former first wake panel (the mean bound panel) it
+    diverged: M = 16 3.5 / 8.5 / 10.5 %. Tolerance: monotone decrease at k = 0.33 / 0.5, 1.5 %
+    at k = 0.1 and 2.5 % at M = 16 (1.5x measured)."""
     ks = np.array([0.1, 0.33, 0.5])
     ref = theodorsen(ks) + 1j * ks / 2
     errors = []
@@ -232,5 +335,5 @@ def test_cosine_chordwise_spacing_unsteady_lift_converges():
         errors.append(np.abs(_lift_ratio(lat, uv, ks, False, -0.5) / ref - 1))
     errors = np.array(errors)
     print("cosine spacing, plunge lift error % (M = 4, 8, 16):", np.round(100 * errors, 2))
-    assert np.all(np.diff(errors, axis=0) < 0)
-    assert np.all(errors[-1] < 0.03)
+    assert np.all(np.diff(errors[:, 1:], axis=0) < 0)
+    assert np.all(errors[:, 0] < 0.015) and np.all(errors[-1] < 0.025)

@@ -1,7 +1,7 @@
 """Analyses: one module per analysis type, each declaring its `ANALYSIS` (name, settings table,
 run function; see base.AnalysisType). The explicit list below is the registry: adding an
 analysis type is one new module here plus one line in `ANALYSES`."""
-from . import (dynamic, flight_modes, flight_response, flutter, flutter_deformation, flutter_time_response, gust_response, modes,
+from . import (dynamic, flight_modes, flight_response, flutter, flutter_deformation, flutter_time_response, gust_response, lco_sweep, modes,
                prescribed_root_motion, static, static_polar, flutter_vs_aoa, trim_speed_sweep)
 from .base import AnalysisOutput, AnalysisType, FigureData
 
@@ -19,6 +19,7 @@ ANALYSES = (
     trim_speed_sweep.ANALYSIS,
     static_polar.ANALYSIS,
     flutter_vs_aoa.ANALYSIS,
+    lco_sweep.ANALYSIS,
 )
 
 #: analysis type name -> AnalysisType

@@ -36,6 +36,7 @@ from .atmosphere import eas_from_mach, eas_to_tas, isa, tas_from_mach, tas_to_ea
 from .errors import AeroInputError  # noqa: F401
 from .lattice import (ControlSurface, Lattice, build_lattice_from_planform,  # noqa: F401
                       build_lattice_from_sections)
+from .model_reduction import reduce_operator
 from .strip import StripGeometry, StripTheory, jones_C, strips_from_sections  # noqa: F401
 from .vlm_steady import SteadyResult, SteadyVLM, StripLoads, solve_steady  # noqa: F401
 from .vlm_unsteady import StateSpace, UnsteadyVLM, WakeSettings  # noqa: F401
@@ -82,9 +83,22 @@ def _flow_velocity(flow, default_direction_G):
 
 def vlm_operator(sections: SectionFrames, n_chordwise=4, spanwise_subdivisions=1,
                  chord_spacing="uniform", mirror_plane=None, wake: Optional[WakeSettings] = None,
-                 tip_inset=0.25):
+                 tip_inset=0.25, reduction_tolerance=0.0, reduction_method="residualise"):
     """Provider flow -> StateSpace (VLM, inputs 'kinematics', outputs 'section') for the
-    strips of ``sections``. The onset direction defaults to the mean chord direction."""
+    strips of ``sections``. The onset direction defaults to the mean chord direction.
+
+    reduction_tolerance > 0: the wake states are replaced by a balanced reduction
+    (aero.model_reduction) whose relative error bound 2 sum sigma_discarded / sigma_1 is at most
+    this; the basis is balanced for every collocation normalwash (kinematics and gusts share
+    it); 0 keeps the full wake. reduction_method: 'residualise' (exact steady gain) or
+    'truncate'.
+
+    Attributes: ``lattice``; ``unsteady_model(flow)`` the full UnsteadyVLM;
+    ``normalwash_state_space(flow)`` the state space with the collocation normalwash as input
+    (the gust input), sharing the states of provider(flow); ``steady_gain(flow)``; ``reduction``
+    a dict describing the last reduction (None without one)."""
+    if not (np.isfinite(reduction_tolerance) and reduction_tolerance >= 0):
+        raise AeroInputError(f"reduction_tolerance: must be >= 0, got {reduction_tolerance!r}")
     lat = build_lattice_from_sections(sections.r_ref_G, sections.e_chord_G, sections.e_normal_G,
                                       sections.chord, sections.ref_fraction, n_chordwise,
                                       spanwise_subdivisions=spanwise_subdivisions,
@@ -92,15 +106,52 @@ def vlm_operator(sections: SectionFrames, n_chordwise=4, spanwise_subdivisions=1
                                       tip_inset=tip_inset)
     e_c = lat.strip_e_chord_G.mean(axis=0)
     e_c /= np.linalg.norm(e_c)
+    W_kin = lat.kinematics_to_normalwash()
+    cache = {}
+    bases = {}     # flow direction -> BalancedBasis (speed and density only scale the Gramians)
 
     def unsteady_model(flow):
         return UnsteadyVLM(lat, _flow_velocity(flow, e_c), float(flow.density), wake=wake)
 
+    def normalwash_state_space(flow):
+        key = (tuple(_flow_velocity(flow, e_c)), float(flow.density))
+        if key not in cache:
+            full = unsteady_model(flow).state_space("normalwash", "section")
+            ss, info = full, None
+            if reduction_tolerance > 0 and full.n_states:
+                direction = tuple(np.round(np.asarray(key[0]) / np.linalg.norm(key[0]), 12))
+                rom = reduce_operator(full.A, full.B, full.C, reduction_tolerance,
+                                      method=reduction_method, basis=bases.get(direction))
+                bases.setdefault(direction, rom.basis)
+                A, B, C, D = rom.matrices(full.B, full.D)
+                ss = StateSpace(A, B, C, D, full.E, "normalwash", "section")
+                info = {"full_states": full.n_states, "states": rom.order, "method": rom.method,
+                        "tolerance": float(reduction_tolerance),
+                        "relative_error_bound": rom.relative_error_bound}
+            if len(cache) >= 2:        # a flutter sweep asks for one flow after another
+                cache.pop(next(iter(cache)))
+            cache[key] = (ss, info)
+        ss, provider.reduction = cache[key]
+        return ss
+
     def provider(flow):
-        return unsteady_model(flow).state_space("kinematics")
+        return normalwash_state_space(flow).with_input_map(W_kin, "kinematics")
+
+    def steady_gain(flow):
+        """Steady gain D - C A^-1 B of provider(flow) (the full wake's: residualisation keeps it)
+        without building the reduction."""
+        return unsteady_model(flow).state_space("kinematics").steady_gain()
+
+    def gust_points():
+        """(colloc_G (P,3), normals_G (P,3)) where normalwash_state_space's inputs act."""
+        return lat.colloc_G, lat.normals_G({})
 
     provider.lattice = lat
-    provider.unsteady_model = unsteady_model   # flow -> the UnsteadyVLM behind provider(flow) (gust inputs)
+    provider.unsteady_model = unsteady_model
+    provider.normalwash_state_space = normalwash_state_space
+    provider.gust_points = gust_points
+    provider.steady_gain = steady_gain
+    provider.reduction = None
     return provider
 
 

@@ -4,6 +4,8 @@ measured in one run on this machine:
   and the VLM, 25 m/s, H = 20 m, 1 m/s, 4 s), nonlinear (Exudyn) and linear (trapezoidal
   descriptor system), at the case's step (10 ms) and at 2 ms, with the peak differences between
   the two steps (the accuracy the case's step gives up);
+- the VLM's full wake (every wake state) beside its default balanced reduction, and the peak
+  differences between the two;
 - the Helios-like flying wing from trim (cases/flying_wing.toml [analyses.gust_empty], strip,
   20 ms), nonlinear and linear.
 Targets on the 2-core machine: strip nonlinear >= 2x faster than real time, VLM nonlinear >= real
@@ -44,17 +46,27 @@ def patil(steps=(None, 2e-3)):
     t_end, V, g = s["t_end"], s["speed"], s["gust"]
     out = {"case": "patil_hale_wing", "speed_m_s": V, "gust_m_s": g["amplitude"], "gust_length_m": g["gradient_length"],
            "t_end_s": t_end, "case_step_s": s["step_size"], "runs": {}}
+    gust = OneMinusCosineGust(g["amplitude"], g["gradient_length"], x_start=-1.0)
     for kind in ("strip", "vlm"):
         peaks = {}
         for step in steps:
             h = step or s["step_size"]
             cp = case.coupling(kind, speed=V)
-            r = gust_response(cp, OneMinusCosineGust(g["amplitude"], g["gradient_length"], x_start=-1.0),
-                              t_end=t_end, step_size=h)
+            r = gust_response(cp, gust, t_end=t_end, step_size=h)
             label = "" if step is None else f"_{1e3 * h:g}ms"
-            out["runs"][f"{kind}_nonlinear{label}"] = _entry(r.wall_time_nonlinear, t_end, TARGETS[f"{kind}_nonlinear"])
-            out["runs"][f"{kind}_linear{label}"] = _entry(r.wall_time_linear, t_end, TARGETS[f"{kind}_linear"])
+            for part in ("nonlinear", "linear"):
+                out["runs"][f"{kind}_{part}{label}"] = {
+                    **_entry(getattr(r, f"wall_time_{part}"), t_end, TARGETS[f"{kind}_{part}"]),
+                    "aero_states": int(cp.ss.n_states)}
             peaks[h] = _peaks(r)
+        if kind == "vlm":
+            # the full wake beside the default balanced reduction ([aero.vlm] reduction_tolerance)
+            cp = case.coupling(kind, speed=V, vlm_overrides={"reduction_tolerance": 0.0})
+            r = gust_response(cp, gust, t_end=t_end, step_size=s["step_size"])
+            out["runs"]["vlm_full_wake_nonlinear"] = {**_entry(r.wall_time_nonlinear, t_end, TARGETS["vlm_nonlinear"]),
+                                                      "aero_states": int(cp.ss.n_states)}
+            out["vlm_reduced_minus_full_wake_peaks"] = {k: peaks[s["step_size"]][k] / v - 1.0
+                                                        for k, v in _peaks(r).items()}
         fine, coarse = peaks[min(peaks)], peaks[s["step_size"]]
         out[f"{kind}_case_step_peak_difference_to_{1e3 * min(peaks):g}ms"] = {
             k: coarse[k] / fine[k] - 1.0 for k in PEAKS}

@@ -115,7 +115,8 @@ def run(case, name, settings, progress=QUIET):
     """Result: <model> -> {trim: {alpha_deg, thrust_N, flap_deg}, nonlinear: {t, <output>...},
     linear: {the same}, static: {the outputs at trim}, peaks: {nonlinear, linear: {<output>:
     {max_abs_change, change_at_peak, time}}, relative_difference}, rms (turbulence),
-    wall_time_per_simulated_second: {nonlinear, linear}, inputs: {gust, control, thrust},
+    wall_time_per_simulated_second: {nonlinear, linear}, aero_states: {count, reduction},
+    inputs: {gust, control, thrust},
     tuned (1-cos with tuned_gradient_lengths)}. Outputs: the wing's tip deflection (m, relative
     to the body) and twist (rad), root bending moment and torque (N m), root shear (N), and the
     body node's velocity x / z (m/s, G: x aft, z up), plunge (m), pitch (rad, nose up) and pitch
@@ -144,6 +145,7 @@ def run(case, name, settings, progress=QUIET):
                  "static": r.static, "peaks": pk,
                  "wall_time_per_simulated_second": {"nonlinear": r.wall_time_nonlinear / settings["t_end"],
                                                     "linear": r.wall_time_linear / settings["t_end"]},
+                 "aero_states": r.aero_states,
                  "inputs": {"gust": described, "control": settings["control"], "thrust": settings["thrust"]}}
         if gust is not None and gust["type"] in TURBULENCE_TYPES:
             entry["rms"] = {"nonlinear": rms(r.nonlinear, r.static, OUTPUTS), "linear": rms(r.linear, r.static, OUTPUTS)}

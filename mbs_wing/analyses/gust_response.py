@@ -135,7 +135,8 @@ def run(case, name, settings, progress=QUIET):
     peaks: {nonlinear, linear: {<output>: {max_abs_change, change_at_peak, time}},
     relative_difference: {<output>: nonlinear / linear peak change - 1}},
     rms: {nonlinear, linear: {<output>: RMS over the history of the change from the static state}},
-    wall_time_per_simulated_second: {nonlinear, linear}, gust: {...}, tuned (1-cos with
+    wall_time_per_simulated_second: {nonlinear, linear}, aero_states: {count, reduction},
+    gust: {...}, tuned (1-cos with
     tuned_gradient_lengths): [{gradient_length, amplitude, peaks}]}. Units: m, rad (nose-up tip
     twist), N m, N; root loads are the section resultants of the root element."""
     if case.root_type != "clamped":
@@ -164,6 +165,7 @@ def run(case, name, settings, progress=QUIET):
                  "rms": {"nonlinear": rms(r.nonlinear, r.static), "linear": rms(r.linear, r.static)},
                  "wall_time_per_simulated_second": {"nonlinear": r.wall_time_nonlinear / settings["t_end"],
                                                     "linear": r.wall_time_linear / settings["t_end"]},
+                 "aero_states": r.aero_states,
                  "gust": {"type": gust["type"], "direction": gust["direction"], "amplitude": gust["amplitude"],
                           "gradient_length": gust["gradient_length"], "x_start": x_start, "speed": settings["speed"]}}
         if turbulence:

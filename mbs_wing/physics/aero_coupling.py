@@ -155,6 +155,28 @@ class AeroCoupling:
         self._gust_cache = None
 
     @property
+    def ss(self):
+        """The aerodynamic state space (aero StateSpace: u = [w_ref, w_slope], y = [F_n, M_p]) at
+        the current flow, from the operator on first use after set_flow."""
+        if self._ss is None:
+            ss = self.operator(self.flow)
+            if ss.D.shape != (2 * self.n_strips, 2 * self.n_strips):
+                raise InputError("aero.operator", f"D must be {2 * self.n_strips} square for {self.n_strips} strips, "
+                                                  f"got {ss.D.shape}")
+            self._ss = ss
+            self._ss_reduction = getattr(self.operator, "reduction", None)
+        return self._ss
+
+    @property
+    def state_reduction(self):
+        """The balanced reduction of the aerodynamic states at the current flow (dict: full_states,
+        states, method, tolerance, relative_error_bound; see aero.interface.vlm_operator), or None
+        when every state is kept."""
+        self.ss   # builds the state space (and its reduction) of the current flow
+        info = self._ss_reduction
+        return None if info is None else {k: (float(v) if isinstance(v, float) else v) for k, v in info.items()}
+
+    @property
     def mode(self):
         """Current load mode: 'steady', 'frozen', 'off' or 'unsteady'."""
         return self._mode
@@ -224,10 +246,14 @@ class AeroCoupling:
         """Change the flow condition (speed, density) and rebuild the aerodynamic operator."""
         flow.validate()
         self.flow = flow
-        self.ss = self.operator(flow)
-        if self.ss.D.shape != (2 * self.n_strips, 2 * self.n_strips):
-            raise InputError("aero.operator", f"D must be {2 * self.n_strips} square for {self.n_strips} strips, got {self.ss.D.shape}")
-        self.D_ss = self.ss.steady_gain()
+        self._ss = None
+        # a trim sets many flows and needs only the steady gain: the state space (with its
+        # balanced wake reduction, the expensive part) is built when first used
+        steady_gain = getattr(self.operator, "steady_gain", None)
+        self.D_ss = self.ss.steady_gain() if steady_gain is None else np.asarray(steady_gain(flow), dtype=float)
+        if self.D_ss.shape != (2 * self.n_strips, 2 * self.n_strips):
+            raise InputError("aero.operator", f"D must be {2 * self.n_strips} square for {self.n_strips} strips, "
+                                              f"got {self.D_ss.shape}")
         if self.gust is not None:
             self._build_gust_operator()
         self.invalidate_caches()
@@ -242,8 +268,9 @@ class AeroCoupling:
 
         Strip theory (the operator's `.model` StripTheory): w_g at each strip's n_chord chordwise
         points of StripTheory.gust_points ('chordwise' StripTheory.gust_state_space).
-        VLM (the operator's `.lattice` / `.unsteady_model`): w_g at every bound panel's
-        collocation point (UnsteadyVLM.gust_points, input of state_space('normalwash'));
+        VLM (the operator's `.lattice` / `.normalwash_state_space`, aero.interface.vlm_operator):
+        w_g at every bound panel's collocation point (the operator's gust_points; the input of
+        its normalwash state space, which shares the (possibly reduced) wake states);
         n_chord is then unused. In both the points and normals move with the deformed wing:
         each is fixed in its strip's (element's) section frame, placed from the reference
         geometry of the lattice / strips."""
@@ -253,7 +280,7 @@ class AeroCoupling:
             return
         if getattr(self.operator, "model", None) is not None:
             self.gust_kind = "strip"
-        elif getattr(self.operator, "unsteady_model", None) is not None:
+        elif getattr(self.operator, "normalwash_state_space", None) is not None:
             self.gust_kind = "vlm"
         else:
             raise InputError("gust", "gusts in the coupled time domain need strip-theory aerodynamics (the "
@@ -265,8 +292,7 @@ class AeroCoupling:
 
     def _build_gust_operator(self):
         if self.gust_kind == "vlm":
-            vlm = self.operator.unsteady_model(self.flow)
-            gss = vlm.state_space("normalwash", "section")
+            gss = self.operator.normalwash_state_space(self.flow)
         else:
             theory = self.operator.model
             gss = theory.gust_state_space(self.flow.speed, self.flow.density, self.gust_n_chord, model="chordwise")
@@ -279,7 +305,7 @@ class AeroCoupling:
             lat = self.operator.lattice
             if lat.n_strips != self.n_strips:
                 raise InputError("gust", f"the lattice has {lat.n_strips} strips, the member {self.n_strips} elements")
-            r_p, n_p = vlm.gust_points()
+            r_p, n_p = self.operator.gust_points()
             mbs = self.model.mbs
             r_ref = np.array([mbs.GetObjectOutputBody(e, OVT.Position, [0.0, 0.0, 0.0], CFG.Reference)
                               for e in self.handle.elements])

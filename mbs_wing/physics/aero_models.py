@@ -45,13 +45,17 @@ class VLMSettings:
     """Vortex-lattice settings (the defaults of [aero.vlm]): n_chordwise panels,
     spanwise_subdivisions per beam element, chord_spacing 'uniform' or 'cosine', tip_inset
     (fraction of the tip panel, aero.lattice.build_lattice_from_sections), wake_length_chords
-    (chords), induced_drag of the free-flight loads: 'trefftz' or 'near_field'."""
+    (chords), reduction_tolerance / reduction_method (balanced reduction of the wake
+    states, aero.interface.vlm_operator; 0 keeps them all), induced_drag of the free-flight
+    loads: 'trefftz' or 'near_field'."""
 
     n_chordwise: int = 4
     spanwise_subdivisions: int = 1
     chord_spacing: str = "uniform"
     tip_inset: float = 0.25
     wake_length_chords: float = 20.0
+    reduction_tolerance: float = 1e-4
+    reduction_method: str = "residualise"
     induced_drag: str = "trefftz"
 
     def operator_options(self):

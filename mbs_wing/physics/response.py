@@ -26,6 +26,9 @@ class DampedSinusoid:
     def eigenvalue(self):
         return complex(self.sigma, self.omega)
 
+#: aerodynamic states above which the Newton Jacobian of a response run is kept across steps
+KEEP_JACOBIAN_ABOVE_STATES = 100
+
 
 def _prony_pole(t, y, omega_max, n_samples=200):
     """Dominant complex pole (1/s) of y(t) = Re(A e^{lambda t}) + c from a least-squares
@@ -248,7 +251,9 @@ class GustResponse:
     CoupledLinearSystem; B_w, B_wd: its gust input matrices (None without gust); B_u: name ->
     (nz,) input vectors of the flap / thrust inputs; static: output values at the static state;
     coordinates: (k, n_ode2) ODE2 coordinates of the nonlinear run at t_nonlinear (with
-    record_coordinates), else None; trim: the TrimResult of a free-flight run, else None."""
+    record_coordinates), else None; trim: the TrimResult of a free-flight run, else None;
+    aero_states: {count, reduction} the aerodynamic states integrated and their balanced
+    reduction (AeroCoupling.state_reduction, None with every state kept)."""
 
     t_nonlinear: np.ndarray
     nonlinear: dict
@@ -263,6 +268,7 @@ class GustResponse:
     coordinates: np.ndarray = None
     B_u: dict = None
     trim: object = None
+    aero_states: dict = None
 
 
 def input_vector(coupling, system, state, apply, h):
@@ -336,7 +342,7 @@ def _respond(coupling, state, system, inputs: ResponseInputs, outputs, t_end, st
         # the iterations (4 instead of 7 load evaluations per step); with many (VLM wake) each
         # Jacobian costs one ODE1 rhs call per state: keep it across steps and factorise sparse
         # (measured on the Patil gust: strip -20 %, VLM -17 % CPU time; results within 2e-4)
-        many_states = coupling.ss.n_states > 100
+        many_states = coupling.ss.n_states > KEEP_JACOBIAN_ABOVE_STATES
         settings = DynamicSettings(t_end=t_end, step_size=step_size, spectral_radius=1.0, initial_accelerations=False,
                                    relative_tolerance=relative_tolerance, absolute_tolerance=1e-6 * scale,
                                    max_iterations=50, jacobian_every_step=not many_states,
@@ -360,7 +366,8 @@ def _respond(coupling, state, system, inputs: ResponseInputs, outputs, t_end, st
         t_nl, nonlin = history.t, {k: np.asarray(history.data[k], float) for k in names}
         q_hist = history.q if record_coordinates else None
     return GustResponse(t_nl, nonlin, t_lin, linear, wall_nl, wall_lin, system, B_w, B_wd,
-                        {k: float(y0[i]) for i, k in enumerate(names)}, q_hist, B_u, trim)
+                        {k: float(y0[i]) for i, k in enumerate(names)}, q_hist, B_u, trim,
+                        {"count": int(coupling.ss.n_states), "reduction": coupling.state_reduction})
 
 
 def gust_response(coupling, gust, t_end=4.0, step_size=2e-3, n_chord=4, outputs=None, relative_tolerance=1e-6,

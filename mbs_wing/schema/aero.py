@@ -38,6 +38,11 @@ VLM = Table("Vortex-lattice settings (continuous-time state space with wake stat
           "lift converges at about second order in the spanwise panels; 0: the classical lattice, first order)",
           ge=0, lt=0.5),
     Field("wake_length_chords", "number", 20.0, "chords", "wake length", gt=0),
+    Field("reduction_tolerance", "number", 1e-4, "-", "balanced reduction of the wake states "
+          "(aero.model_reduction): keep the fewest states whose error bound 2 sum(discarded Hankel singular "
+          "values) is at most this fraction of the largest; 0 keeps every wake state", ge=0, lt=1),
+    Field("reduction_method", "string", "residualise", description="'residualise' (singular-perturbation "
+          "approximation: the steady gain stays exact) or 'truncate'", choices=("residualise", "truncate")),
     Field("induced_drag", "string", "trefftz", description="free-flight VLM loads: each strip's force along "
           "the free stream from the Trefftz plane ('trefftz') or the near-field Kutta-Joukowski force "
           "('near_field')", choices=("trefftz", "near_field")),

@@ -1,0 +1,150 @@
+"""Balanced reduction of linear aerodynamic state spaces (the wake states of the unsteady VLM).
+
+The unsteady VLM carries one state per wake ring (hundreds for a coupled wing), most of which
+are barely controllable from the normalwash or observable in the section loads. Balanced
+reduction keeps the few states that matter, with an a-priori bound on the error of the
+transfer function:
+
+    sup_w || G(iw) - G_r(iw) ||_2  <=  2 (sigma_{r+1} + ... + sigma_n)
+
+(sigma_i the Hankel singular values; Glover 1984, the bound holds for truncation and for the
+singular-perturbation approximation alike). The singular-perturbation approximation
+(residualisation: the discarded states follow the kept ones quasi-statically; Liu & Anderson,
+Int. J. Control 50, 1989) keeps the steady gain D - C A^-1 B exact, so static and trimmed
+states, and a time run started from them, are the same as with the full model; truncation
+keeps the high-frequency limit instead. Square-root algorithm (Laub et al., IEEE TAC 32, 1987;
+Tombs & Postlethwaite 1987) on dense Gramians from scipy's Lyapunov solver: O(n^3), fine for
+the ~10^3 states of coupled wings.
+
+Only A, B and C are reduced; the feedthrough D (changed by residualisation) and the rate term
+E are the model's. Several input matrices that share the states (e.g. the kinematic and the
+gust inputs of one VLM) are reduced in one basis by balancing for their union.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from .errors import AeroInputError
+
+METHODS = ("residualise", "truncate")
+
+
+@dataclass
+class BalancedBasis:
+    """Balancing transformation of a stable (A, B, C): x ~ T_r x_b, x_b = T_l x.
+
+    hsv: Hankel singular values (n_min,), descending; T_r (n, k), T_l (k, n) with T_l T_r = I,
+    k the states above round-off (sigma > 1e-14 sigma_1); balanced A_b = T_l A T_r."""
+    hsv: np.ndarray
+    T_r: np.ndarray
+    T_l: np.ndarray
+
+    def order_for(self, tolerance):
+        """Smallest order r whose error bound 2 sum_{i>r} sigma_i is <= tolerance x sigma_1
+        (a relative bound: sigma_1 <= ||G - D||_inf)."""
+        if not (np.isfinite(tolerance) and tolerance >= 0):
+            raise AeroInputError(f"reduction tolerance: must be >= 0, got {tolerance!r}")
+        s = self.hsv[: self.T_r.shape[1]]
+        tail = 2.0 * np.concatenate([np.cumsum(s[::-1])[::-1], [0.0]])   # tail[r] = 2 sum_{i >= r}
+        return int(np.argmax(tail <= tolerance * s[0])) if s.size else 0
+
+    def error_bound(self, order):
+        """A-priori bound 2 sum_{i > order} sigma_i of ||G - G_r||_inf (absolute)."""
+        return float(2.0 * np.sum(self.hsv[order:]))
+
+
+def _gramian_factor(X):
+    """L with X = L L^T for a symmetric positive semi-definite Gramian (negative round-off
+    eigenvalues clipped; Cholesky fails on the numerically rank-deficient Gramians of wakes)."""
+    X = 0.5 * (X + X.T)
+    w, V = np.linalg.eigh(X)
+    return V * np.sqrt(np.clip(w, 0.0, None))[None, :]
+
+
+def balanced_basis(A, B, C) -> BalancedBasis:
+    """Balancing transformation of dx/dt = A x + B u, y = C x (A Hurwitz). Raises
+    AeroInputError if A has an eigenvalue with a non-negative real part."""
+    A = np.asarray(A, float)
+    B = np.atleast_2d(np.asarray(B, float))
+    C = np.atleast_2d(np.asarray(C, float))
+    n = A.shape[0]
+    if A.shape != (n, n) or B.shape[0] != n or C.shape[1] != n:
+        raise AeroInputError(f"balanced_basis: A {A.shape}, B {B.shape}, C {C.shape} do not fit")
+    lam = np.linalg.eigvals(A)
+    if np.max(lam.real) >= 0.0:
+        raise AeroInputError(f"balanced_basis: A is not stable (max Re(eig) = {np.max(lam.real):.3g} 1/s); "
+                             "balanced reduction needs decaying aerodynamic states")
+    P = sla.solve_continuous_lyapunov(A, -B @ B.T)      # controllability Gramian
+    Q = sla.solve_continuous_lyapunov(A.T, -C.T @ C)    # observability Gramian
+    Lc, Lo = _gramian_factor(P), _gramian_factor(Q)
+    U, s, Vt = np.linalg.svd(Lo.T @ Lc)
+    k = int(np.sum(s > 1e-14 * s[0])) if s.size and s[0] > 0 else 0
+    S = 1.0 / np.sqrt(s[:k])
+    T_r = Lc @ Vt[:k].T * S[None, :]
+    T_l = (S[:, None] * U[:, :k].T) @ Lo.T
+    return BalancedBasis(s, T_r, T_l)
+
+
+@dataclass
+class ReducedOperator:
+    """A reduction of order r of a model with states x (n): the reduced system of each input
+    set is reduce(B, D) -> (A_r, B_r, C_r, D_r); for the steady start x_r0 = -A_r^-1 B_r u0."""
+    basis: BalancedBasis
+    order: int
+    method: str
+    A_b: np.ndarray       # balanced A (k, k)
+    C_b: np.ndarray       # balanced C (p, k)
+
+    @property
+    def error_bound(self):
+        """2 sum of the discarded Hankel singular values (absolute, output units per input unit)."""
+        return self.basis.error_bound(self.order)
+
+    @property
+    def relative_error_bound(self):
+        s1 = self.basis.hsv[0] if self.basis.hsv.size else 1.0
+        return self.error_bound / s1 if s1 > 0 else 0.0
+
+    def matrices(self, B, D):
+        """(A_r, B_r, C_r, D_r) of the reduced model for the full input matrix B (n, m) and
+        feedthrough D (p, m)."""
+        r, k = self.order, self.A_b.shape[0]
+        B_b = self.basis.T_l @ B
+        A11, C1, B1 = self.A_b[:r, :r], self.C_b[:, :r], B_b[:r]
+        if self.method == "truncate" or r == k:
+            return A11, B1, C1, D
+        A12, A21, A22 = self.A_b[:r, r:], self.A_b[r:, :r], self.A_b[r:, r:]
+        B2, C2 = B_b[r:], self.C_b[:, r:]
+        lu = sla.lu_factor(A22)
+        X_A, X_B = sla.lu_solve(lu, A21), sla.lu_solve(lu, B2)      # A22^-1 [A21, B2]
+        return A11 - A12 @ X_A, B1 - A12 @ X_B, C1 - C2 @ X_A, D - C2 @ X_B
+
+
+def reduce_operator(A, B, C, tolerance=1e-5, order=None, method="residualise", basis=None) -> ReducedOperator:
+    """Balanced reduction of (A, B, C) (B: the union of every input set that shares the states).
+
+    tolerance: relative error bound 2 sum_{i>r} sigma_i / sigma_1 that fixes the order r (used
+    when ``order`` is None); order: the order directly (clipped to the states above round-off).
+    method: 'residualise' (singular-perturbation approximation, exact steady gain; default)
+    or 'truncate'. basis: a BalancedBasis to reuse for a model that differs from the one it
+    balanced only by scale factors of A, B and C (the unsteady VLM at another speed or density:
+    A and B scale with the speed, C with density x speed, so the Gramians scale and the basis
+    balances it up to a constant state scaling, which neither truncation nor residualisation
+    sees); default: computed here."""
+    if method not in METHODS:
+        raise AeroInputError(f"reduction method: must be one of {METHODS}, got {method!r}")
+    if basis is None:
+        basis = balanced_basis(A, B, C)
+    k = basis.T_r.shape[1]
+    if order is None:
+        r = basis.order_for(tolerance)
+    else:
+        if int(order) < 0:
+            raise AeroInputError(f"reduction order: must be >= 0, got {order!r}")
+        r = min(int(order), k)
+    A_b = basis.T_l @ np.asarray(A, float) @ basis.T_r
+    C_b = np.asarray(C, float) @ basis.T_r
+    return ReducedOperator(basis, r, method, A_b, C_b)

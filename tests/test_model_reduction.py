@@ -1,0 +1,141 @@
+"""Balanced reduction of aerodynamic state spaces (aero.model_reduction) and its use for the
+unsteady VLM's wake states (aero.interface.vlm_operator, [aero.vlm] reduction_tolerance).
+
+References are independent of the code under test: closed-form Gramians of a diagonal system,
+the full (unreduced) model evaluated directly, and Glover's a-priori error bound."""
+import numpy as np
+import pytest
+
+from aero.errors import AeroInputError
+from aero.interface import SectionFrames, vlm_operator
+from aero.model_reduction import balanced_basis, reduce_operator
+
+
+def _diagonal_system(n=12, m=3, p=2, seed=3):
+    rng = np.random.default_rng(seed)
+    a = np.geomspace(0.5, 200.0, n)
+    return -np.diag(a), rng.normal(size=(n, m)), rng.normal(size=(p, n)), a
+
+
+def test_hankel_singular_values_match_the_closed_form_gramians():
+    """For A = -diag(a) the Gramians are Cauchy matrices, P_ij = (B B^T)_ij / (a_i + a_j) and
+    Q_ij = (C^T C)_ij / (a_i + a_j); the Hankel singular values are sqrt(eig(P Q))."""
+    A, B, C, a = _diagonal_system()
+    S = a[:, None] + a[None, :]
+    P, Q = B @ B.T / S, C.T @ C / S
+    hsv_closed = np.sort(np.sqrt(np.abs(np.linalg.eigvals(P @ Q))))[::-1]
+    basis = balanced_basis(A, B, C)
+    k = basis.T_r.shape[1]
+    assert np.allclose(basis.hsv[:k], hsv_closed[:k], rtol=1e-8, atol=1e-14 * hsv_closed[0])
+    # the transformation balances: T_l P T_l^T = T_r^T Q T_r = diag(sigma), T_l T_r = I
+    assert np.allclose(basis.T_l @ basis.T_r, np.eye(k), atol=1e-8)
+    assert np.allclose(basis.T_l @ P @ basis.T_l.T, np.diag(basis.hsv[:k]), atol=1e-9 * basis.hsv[0])
+    assert np.allclose(basis.T_r.T @ Q @ basis.T_r, np.diag(basis.hsv[:k]), atol=1e-9 * basis.hsv[0])
+
+
+def _frequency_error(A, B, C, D, Ar, Br, Cr, Dr, omegas):
+    err = 0.0
+    for w in omegas:
+        G = C @ np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, B) + D
+        Gr = Cr @ np.linalg.solve(1j * w * np.eye(Ar.shape[0]) - Ar, Br) + Dr
+        err = max(err, np.linalg.norm(G - Gr, 2))
+    return err
+
+
+@pytest.mark.parametrize("method", ["residualise", "truncate"])
+def test_error_within_glovers_bound_and_the_steady_gain_of_residualisation(method):
+    A, B, C, _ = _diagonal_system(n=20, m=2, p=2)
+    D = np.zeros((2, 2))
+    omegas = np.concatenate([[0.0], np.logspace(-2, 4, 200)])
+    for order in (2, 4, 8):
+        rom = reduce_operator(A, B, C, order=order, method=method)
+        Ar, Br, Cr, Dr = rom.matrices(B, D)
+        err = _frequency_error(A, B, C, D, Ar, Br, Cr, Dr, omegas)
+        assert err <= rom.error_bound * (1 + 1e-9)
+        dc = np.abs((D - C @ np.linalg.solve(A, B)) - (Dr - Cr @ np.linalg.solve(Ar, Br))).max()
+        if method == "residualise":
+            assert dc < 1e-10 * np.abs(C @ np.linalg.solve(A, B)).max()
+
+
+def test_bad_inputs_are_named():
+    A, B, C, _ = _diagonal_system()
+    with pytest.raises(AeroInputError, match="not stable"):
+        balanced_basis(-A, B, C)
+    with pytest.raises(AeroInputError, match="method"):
+        reduce_operator(A, B, C, method="modal")
+    with pytest.raises(AeroInputError, match="tolerance"):
+        reduce_operator(A, B, C, tolerance=-1.0)
+
+
+def _wing(n_strips=8, span=8.0, chord=1.0):
+    y = np.linspace(0.0, span, n_strips + 1)
+    r = np.stack([np.zeros_like(y), y, np.zeros_like(y)], 1)
+    e_c = np.tile([1.0, 0.0, 0.0], (y.size, 1))
+    e_n = np.tile([0.0, 0.0, 1.0], (y.size, 1))
+    return SectionFrames(r, e_c, e_n, np.full(y.size, chord), np.full(y.size, 0.25))
+
+
+class _Flow:
+    def __init__(self, speed, density=1.2):
+        self.speed, self.density = speed, density
+
+
+def test_reduced_vlm_follows_the_full_wake_within_the_bound_and_keeps_its_steady_gain():
+    """Rectangular AR 16 half wing (mirror plane), 4 x 8 panels: the reduced kinematics and
+    normalwash (gust) operators against the full wake model, over reduced frequencies
+    0 ... 3; the basis found at one speed reused at another (the Gramians only scale)
+    gives the same operator as a fresh reduction there."""
+    sections = _wing()
+    full = vlm_operator(sections, n_chordwise=4, mirror_plane="xz")
+    red = vlm_operator(sections, n_chordwise=4, mirror_plane="xz", reduction_tolerance=1e-4)
+    for V in (20.0, 35.0):
+        flow = _Flow(V)
+        f, r = full(flow), red(flow)
+        assert red.reduction["states"] < 0.2 * f.n_states and red.reduction["full_states"] == f.n_states
+        assert red.reduction["relative_error_bound"] <= 1e-4
+        omegas = np.concatenate([[0.0], np.linspace(0.01, 3.0, 40) * 2 * V / 1.0])
+        ref = max(np.linalg.norm(f.frequency_response(1j * w), 2) for w in omegas)
+        for g_full, g_red in ((f, r), (full.normalwash_state_space(flow), red.normalwash_state_space(flow))):
+            err = max(np.linalg.norm(g_full.frequency_response(1j * w) - g_red.frequency_response(1j * w), 2)
+                      for w in omegas)
+            # measured 1.8e-6 (kinematics) / 2.0e-6 (normalwash) of the peak gain, 40 of 456
+            # states kept, a-priori bound 8.6e-5 of sigma_1
+            assert err <= 1e-5 * ref
+        assert np.allclose(r.steady_gain(), f.steady_gain(), rtol=1e-9, atol=1e-9 * np.abs(f.steady_gain()).max())
+        assert np.array_equal(red.normalwash_state_space(flow).A, r.A)
+    fresh = vlm_operator(sections, n_chordwise=4, mirror_plane="xz", reduction_tolerance=1e-4)(_Flow(35.0))
+    reused = red(_Flow(35.0))
+    for w in (0.0, 10.0, 70.0):
+        assert np.allclose(reused.frequency_response(1j * w), fresh.frequency_response(1j * w), rtol=1e-8, atol=1e-8)
+
+
+def test_patil_flutter_and_gust_response_with_the_reduced_wake_match_the_full_wake():
+    """The case default (reduction_tolerance 1e-4) against the full wake (0), Patil wing VLM:
+    flutter and divergence speeds of one sweep, and the 1-cos gust response (linear and
+    nonlinear peak tip deflection). Measured: flutter 2.4e-6, divergence 1e-12, linear peak
+    1e-8, nonlinear 1.7e-5 relative (the nonlinear difference is mostly Newton's tolerance:
+    the full wake keeps its Jacobian across steps, the reduced one refreshes it)."""
+    from pathlib import Path
+
+    from aero.gust import OneMinusCosineGust
+    from mbs_wing.physics.response import gust_response
+    from mbs_wing.physics.stability import sweep
+    from mbs_wing.pipeline import load_case
+
+    case = load_case(Path(__file__).resolve().parents[1] / "cases" / "patil_hale_wing.toml")
+    assert case.aero_spec("aero").vlm.reduction_tolerance == 1e-4
+    results = {}
+    for tol in (0.0, 1e-4):
+        cp = case.coupling("vlm", vlm_overrides={"reduction_tolerance": tol})
+        sw = sweep(cp, np.linspace(20.0, 45.0, 11))
+        cp = case.coupling("vlm", speed=25.0, vlm_overrides={"reduction_tolerance": tol})
+        r = gust_response(cp, OneMinusCosineGust(1.0, 20.0, x_start=-1.0), t_end=2.0, step_size=0.01)
+        peak = {k: np.abs(getattr(r, k)["tip_deflection"] - r.static["tip_deflection"]).max()
+                for k in ("linear", "nonlinear")}
+        results[tol] = (sw.flutter.speed, sw.divergence.speed, peak, cp.ss.n_states)
+    full, red = results[0.0], results[1e-4]
+    assert red[3] < 0.25 * full[3]
+    assert red[0] == pytest.approx(full[0], rel=2e-5)
+    assert red[1] == pytest.approx(full[1], rel=1e-9)
+    assert red[2]["linear"] == pytest.approx(full[2]["linear"], rel=1e-6)
+    assert red[2]["nonlinear"] == pytest.approx(full[2]["nonlinear"], rel=1e-4)

@@ -1,5 +1,7 @@
 """Model builder: geometry, frame invariance, centre-of-mass offsets and lumped masses, each
 against an independent computation written here."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 import scipy.linalg as sl
@@ -145,3 +147,20 @@ def test_lumped_point_mass_with_offset_matches_rigid_body_statics():
     assert u[2] == pytest.approx(w, rel=1e-3)
     assert 0.5 * (R[2, 1] - R[1, 2]) == pytest.approx(twist, rel=1e-3)
     assert model.total_mass() == pytest.approx(mass + 1e-6)
+
+
+@pytest.mark.parametrize("elements, load", [(32, 0.3), (8, 0.05), (8, 1e-4)])
+def test_tiny_tip_loads_converge_to_the_linear_cantilever(elements, load):
+    """Tiny loads used to stall Newton at its round-off floor (1e-9..1e-8 N for this beam, above
+    the absolute tolerance 1e-10 N), failing the solve; the absolute tolerance now follows the
+    model's round-off floor. Reference: Euler-Bernoulli P L^3 / (3 EI) plus shear P L / GA (the
+    nonlinear correction is of order (P L^2 / EI)^2 <= 4e-5). Measured error: -3.9e-3 / -9.8e-4 /
+    -2.4e-4 at 8 / 16 / 32 elements, the elements' O(h^2) error 1 / (4 n^2), the same at 0.05 and
+    1e-4 N; tolerance twice that."""
+    from mbs_wing.pipeline import load_case
+    case = load_case(Path(__file__).resolve().parents[1] / "cases" / "su_cantilever.toml")
+    model = build_model(case.model_spec(elements=elements, static_loads={"tip": load}))
+    solve_static(model)
+    EI, GA, L = 50.0, 1000 * 1250.0, 1.0
+    assert model.tip_displacement("beam")[2] == pytest.approx(load * L ** 3 / (3 * EI) + load * L / GA,
+                                                              rel=0.5 / elements ** 2)

@@ -19,7 +19,10 @@ class StaticSettings:
     """Static-solver settings.
 
     n_steps: number of load steps (int >= 1). relative_tolerance: Newton tolerance (1e-6..1e-7;
-    1e-8 stagnates on round-off for stiff beams). max_iterations: Newton iterations per step.
+    1e-8 stagnates on round-off for stiff beams). absolute_tolerance: residual (N) below which
+    a step has converged; solve_static raises it to ROUNDOFF_FACTOR x the model's round-off
+    floor (residual_roundoff_floor), so that tiny loads, whose relative tolerance is out of
+    reach of round-off, still converge. max_iterations: Newton iterations per step.
     min_step: smallest adaptive load-step size before giving up. update_initial: store the
     solution as the model's initial state (linearisation and dynamics start from it)."""
 
@@ -57,15 +60,33 @@ class StaticResult:
         return SystemState(q=np.array(self.q), q_t=np.zeros_like(self.q))
 
 
-def simulation_settings(static: StaticSettings):
-    """Exudyn SimulationSettings for a static solve."""
+#: the absolute Newton tolerance is at least this multiple of the residual's round-off floor
+ROUNDOFF_FACTOR = 10.0
+
+
+def residual_roundoff_floor(model):
+    """Round-off level (N) of the beam residual: machine epsilon x the largest element stiffness
+    (largest section-stiffness diagonal / element length, N/m) x the largest node distance from
+    the origin (m; the beam coordinates are absolute positions). Measured on the Su cantilever:
+    Newton stagnates at 1.7e-9 / 1.1e-8 N with 8 / 32 elements, this gives 2.2e-9 / 8.9e-9 N."""
+    stiffness, distance = 0.0, 1.0
+    for name, handle in model.members.items():
+        for section, length in zip(handle.sections, handle.axis.element_lengths):
+            stiffness = max(stiffness, float(np.max(np.diag(section.stiffness))) / float(length))
+        distance = max(distance, float(np.abs(model.node_positions(name, exu.ConfigurationType.Reference)).max()))
+    return float(np.finfo(float).eps * stiffness * distance)
+
+
+def simulation_settings(static: StaticSettings, roundoff_floor=0.0):
+    """Exudyn SimulationSettings for a static solve (absolute tolerance at least
+    ROUNDOFF_FACTOR x roundoff_floor, N)."""
     ss = exu.SimulationSettings()
     st = ss.staticSolver
     st.numberOfLoadSteps = static.n_steps
     st.adaptiveStep = True
     st.minimumStepSize = static.min_step / max(static.n_steps, 1)
     st.newton.relativeTolerance = static.relative_tolerance
-    st.newton.absoluteTolerance = static.absolute_tolerance
+    st.newton.absoluteTolerance = max(static.absolute_tolerance, ROUNDOFF_FACTOR * roundoff_floor)
     st.newton.maxIterations = static.max_iterations
     st.computeLoadsJacobian = static.compute_loads_jacobian
     st.verboseMode = static.verbose
@@ -85,7 +106,7 @@ def solve_static(model, settings: StaticSettings = None):
     settings.validate()
     stop_if_interrupted()
     mbs = model.mbs
-    ss = simulation_settings(settings)
+    ss = simulation_settings(settings, residual_roundoff_floor(model))
     factors, states = [], []
 
     def record(mbs_, t):

@@ -179,7 +179,8 @@ def main(argv=None):
     if failed:
         for name, (kind, status) in failed.items():
             if status.startswith("partial"):
-                print(f"mbs-wing: {name}: partial result: {len(results['runs'][name]['warnings'])} part(s) failed "
+                run = results["runs"][name]
+                print(f"mbs-wing: {name}: partial result: {len(run.get('failures', run['warnings']))} part(s) failed "
                       f"(see the warnings above; the rest is kept)", file=sys.stderr)
             else:
                 print(f"mbs-wing: {kind} error in analysis {name!r}: {status[len('failed: '):]}", file=sys.stderr)

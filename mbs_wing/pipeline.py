@@ -196,7 +196,8 @@ def run_case(case, out_dir="results", only=None, force=False, studies=False, pro
             runs[name] = dict(entry, status=status, wall_time_s=time.perf_counter() - start,
                               finished=time.strftime("%Y-%m-%d %H:%M:%S"),
                               figures=[f.filename for f in drawn], arrays=arrays,
-                              warnings=list(output.warnings) + list(output.failures), studies_skipped=skipped)
+                              warnings=list(output.warnings) + list(output.failures), failures=list(output.failures),
+                              studies_skipped=skipped)
             if output.failures:
                 runs[name]["error_kind"] = "solver"
             for message in list(output.warnings) + list(output.failures):

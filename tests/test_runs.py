@@ -220,3 +220,19 @@ def test_arrays_of_an_analysis_go_to_an_npz_beside_the_json(tmp_path):
     results, _ = run_case(validate_case(raw, name="c", analysis_types=types), tmp_path)
     assert results["runs"]["a"]["arrays"] == "su_cantilever_a.npz"   # <case>_<analysis>.npz
     np.testing.assert_array_equal(np.load(tmp_path / "su_cantilever_a.npz")["history"], np.arange(12.0).reshape(3, 4))
+
+
+def test_a_partial_result_counts_its_failed_parts_apart_from_its_warnings(tmp_path):
+    raw = tomllib.loads((CASES / "su_cantilever.toml").read_text())
+    raw["analyses"] = {"p": {"type": "partial"}}
+    raw["references"] = []
+
+    def run(case, name, settings, progress):
+        return AnalysisOutput({"value": 1.0}, warnings=["outside a comparison tolerance", "another note"],
+                              failures=["condition 2 did not trim"])
+
+    types = {**ANALYSIS_TYPES, "partial": AnalysisType("partial", Table("partly fails", ()), run)}
+    results, _ = run_case(validate_case(copy.deepcopy(raw), name="c", analysis_types=types), tmp_path)
+    entry = results["runs"]["p"]
+    assert entry["status"].startswith("partial") and entry["failures"] == ["condition 2 did not trim"]
+    assert len(entry["warnings"]) == 3 and results["p"]["value"] == 1.0

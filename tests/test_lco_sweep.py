@@ -2,17 +2,17 @@
 onset the perturbation decays at the rate of the linear eigenvalue about the same static state,
 computed here independently of the sweep (the coupled linearisation, not the time integration),
 and no limit cycle is reported; bad speed lists are refused by name."""
+import json
 import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from mbs_wing.analyses import lco_sweep
 from mbs_wing.errors import InputError
 from mbs_wing.physics.aeroelastic import linearise_coupled, static_aeroelastic
 from mbs_wing.physics.static import StaticSettings
-from mbs_wing.pipeline import validate_case
+from mbs_wing.pipeline import run_case, validate_case
 
 CASE = Path(__file__).resolve().parents[1] / "cases" / "pazy_wing.toml"
 
@@ -25,20 +25,23 @@ def _case(**settings):
 
 
 @pytest.mark.slow
-def test_below_onset_the_response_decays_at_the_linear_rate():
+def test_below_onset_the_response_decays_at_the_linear_rate(tmp_path):
     """Pazy wing, strip theory (cheap: 90 lag states), root 5 deg, 28 and 30 m/s, below the strip
     hump onset (35.4 m/s, README). Reference: the hump eigenvalue (the first torsion, 36.3 Hz at
     28 m/s) of the coupled linearisation about the static state at 28 m/s, computed here with the
     linear machinery, not the time integration. From the nonlinear Exudyn response started along
     that mode (seed 0.5 mm: the response is linear): the damped-sinusoid fit over the last 8
-    periods measured -3.11 against -3.17 /s (1.8 %; the trapezoidal rule's period error at
-    omega h = 0.23 is 0.45 %, the measured frequency error 0.5 %), tolerance 5 %; the envelope
-    rate (half peak-to-peak over 4 periods against the 4 before) -3.03 (4.4 %), tolerance 10 %;
-    frequency from the mean crossings 0.5 % low, tolerance 2 %."""
+    periods measured -3.114 against -3.166 /s (1.7 %; with the default rho_infinity 0.8, -3.112
+    without numerical damping; the time step's period error at omega h = 0.23 is 0.45 %, the
+    measured frequency error 0.5 %), tolerance 5 %; the envelope rate (half peak-to-peak over 4
+    periods against the 4 before) -3.06 (3.2 %), tolerance 10 %; frequency from the mean
+    crossings 0.5 % low, tolerance 2 %."""
     case = _case(models=["strip"], root_aoa_deg=5.0, speeds=[28.0, 30.0], t_per_speed=0.6,
                  linear_speed_range=[28.0, 40.0, 2.0])
-    out = lco_sweep.run(case, "lco", case.analyses["lco"])
-    r = out.result["strip"]
+    results, _ = run_case(case, tmp_path)
+    assert results["runs"]["lco"]["status"] == "ok", results["runs"]["lco"]
+    r = json.loads((tmp_path / "pazy_wing.json").read_text())["lco"]["strip"]
+    assert (tmp_path / "pazy_wing_lco_strip.png").exists() and (tmp_path / "pazy_wing_lco_strip_history.png").exists()
 
     cp = case.coupling("strip", root_angle_deg=5.0, speed=28.0)
     static_aeroelastic(cp, StaticSettings(n_steps=4))

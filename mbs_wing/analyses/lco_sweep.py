@@ -5,18 +5,22 @@ exists, its amplitude and frequency, and whether its onset / offset depend on th
 
 At each speed: the nonlinear static aeroelastic state (root pitched, the case's gravity), the
 unsteady aerodynamic states enabled, the coupled linearisation about it (the hump mode's
-eigenvalue there and the seed's shape); the initial state is that static state plus the previous
-speed's final deviation from its own static state (coordinates, velocities and aerodynamic
-states carried over), plus, where that deviation is smaller than the seed (or at the
-first speed), a small perturbation along the hump mode (the tunnel's disturbances); then Exudyn
-integrates the beam with the aerodynamic states (physics.dynamic.simulate)."""
+eigenvalue there and the seed's shape). One coupling is integrated through all speeds: at each
+new speed its airspeed is switched and it goes on from the previous speed's final state
+(coordinates, velocities, accelerations, aerodynamic states), as in a tunnel where the speed is
+stepped with the wing in motion; where the carried oscillation is smaller than the seed (and at
+the first speed) a small perturbation along the hump mode is added (the tunnel's disturbances).
+Exudyn integrates the beam with the aerodynamic states (physics.dynamic.simulate); the motion is
+measured about each speed's static state."""
+from dataclasses import replace
+
 import numpy as np
 
 from ..errors import InputError, SolverError
 from ..physics.aeroelastic import linearise_coupled, static_aeroelastic
 from ..physics.dynamic import DynamicSettings, simulate
 from ..physics.response import perturbed_state, wing_outputs
-from ..physics.stability import STRUCTURAL_SHARE, eigen_with_shares, sweep
+from ..physics.stability import sweep
 from ..physics.static import StaticSettings
 from ..progress import QUIET
 from ..schema import REQUIRED, Field, Table
@@ -44,8 +48,9 @@ SCHEMA = Table("Nonlinear time responses along a speed sweep up and then down at
     Field("step_size", "number", 1e-3, "s", "time step", gt=0),
     Field("seed_amplitude", "number", 5e-4, "m", "largest structural coordinate of the perturbation along the "
           "hump mode", gt=0),
-    Field("reseed", "bool", True, description="add the perturbation at every speed whose carried deviation is "
-          "smaller than it (a disturbed tunnel flow); false: at the first speed only"),
+    Field("reseed", "bool", True, description="add the perturbation at every speed whose carried oscillation "
+          "(largest coordinate rate / hump angular frequency) is smaller than it (a disturbed tunnel flow); false: "
+          "at the first speed only"),
     Field("measure_cycles", "integer", 4, description="the amplitude is half the peak-to-peak tip deflection over "
           "the last measure_cycles periods of the linear hump frequency; the growth compares it with the "
           "measure_cycles periods before", ge=1),
@@ -59,8 +64,11 @@ SCHEMA = Table("Nonlinear time responses along a speed sweep up and then down at
           "stable tracked mode, with a warning) and its onset / offset (default: the range of `speeds` in 1 m/s "
           "steps)", gt=0),
     Field("static_steps", "integer", 4, description="load steps of each static aeroelastic solve", ge=1),
-    Field("spectral_radius", "number", 1.0, "-", "generalised-alpha rho_infinity (1: no numerical damping)", ge=0,
-          le=1),
+    Field("spectral_radius", "number", 0.8, "-", "generalised-alpha rho_infinity: 1 is the trapezoidal rule, "
+          "without numerical damping, whose energy drift in the large rotations of a limit cycle made Newton "
+          "diverge within 1-1.5 s past 44 m/s (Pazy VLM); 0.8 damps what the step cannot resolve and changes the "
+          "decay rate of a 36 Hz mode at 1 ms by 0.1 % (tests/test_lco_sweep.py)", ge=0, le=1),
+    Field("jacobian_every_step", "bool", False, description="refresh Newton's Jacobian at every time step"),
     Field("relative_tolerance", "number", 1e-6, "-", "Newton tolerance of the time integration", gt=0),
     Field("vlm_wake_length_chords", "number", None, "chords", "VLM wake length for this analysis (default: "
           "[aero.vlm])", gt=0),
@@ -122,29 +130,42 @@ def band_edges(points):
     return onset, offset
 
 
-def carried_deviation(lam, Z, n, dq, dv):
-    """z = [q, q_t, x_a] (free coordinates) of a structural deviation (dq, dv) carried from the
-    previous speed to this speed's linear system, whose slow structural modes are the eigenpairs
-    (lam (m,), Z (nz, m)): the least-squares fit Re(Z c) of [dq, dv] over them. The previous
-    speed's aerodynamic states are not comparable (a reduced wake has its own basis per operator),
-    so the modes give them; and the part the modes do not hold (equilibrium of the stiff, nearly
-    massless coordinates at the previous speed) is dropped: carried as it is, it has accelerations
-    of order 1e5 m/s^2 here and Newton diverges in the first steps (measured, Pazy VLM)."""
-    M = np.hstack([Z[:2 * n].real, -Z[:2 * n].imag])   # Re(Z c) = Re Z c_r - Im Z c_i
-    scale = np.linalg.norm(M, axis=0)
-    coef, *_ = np.linalg.lstsq(M / scale, np.concatenate([dq, dv]), rcond=None)
-    c = (coef[:lam.size] + 1j * coef[lam.size:]) / scale[:lam.size]
-    return (Z @ c).real
+def switch_speed(coupling, V):
+    """Change the airspeed of a coupling whose aerodynamic states are Exudyn ODE1 coordinates,
+    keeping its state: the operator at V (AeroCoupling.set_flow) and the ODE1 object's state matrix
+    with it (enable_unsteady put the matrix of its own speed into the Exudyn object: as a
+    systemMatrix, or, for many states, in the sparse product of the rhs user function). The
+    wake states keep their meaning across speeds: the full wake's are panel circulations, and a
+    balanced reduction keeps one basis per flow direction (aero.interface: speed only scales the
+    Gramians; measured for the Pazy lattice, A(44 m/s) = 1.1 A(40 m/s) to 2e-15)."""
+    if coupling.flow.speed == float(V):
+        return
+    coupling.set_flow(replace(coupling.flow, speed=float(V)))
+    obj = getattr(coupling, "ode1_object", None)
+    if coupling.ode1_node is None or obj is None:
+        return
+    mbs, A = coupling.model.mbs, coupling.ss.A
+    if np.size(mbs.GetObject(obj)["systemMatrix"]):
+        mbs.SetObjectParameter(obj, "systemMatrix", A)
+    else:
+        import scipy.sparse as sp
+        A_sparse = sp.csr_matrix(A)
+        rhs = coupling._ode1_rhs   # the coupling's input term B u(q, q_t) (+ gust), as enable_unsteady uses it
+        mbs.SetObjectParameter(obj, "rhsUserFunction", lambda mbs_, t, item, x: A_sparse @ np.asarray(x) + rhs(t))
+    coupling.invalidate_caches()
 
 
 class _Sweeper:
-    """One model's time-domain sweep: the coupling and static state of each speed, the carried
-    deviation and the recorded histories."""
+    """One model's time-domain sweep: one coupling integrated through the speeds (its airspeed
+    switched between the runs, its state carried on as it is, as in the tunnel, where the speed
+    is stepped with the wing in motion), and per speed a separate coupling for the static state,
+    the linearisation about it and the hump mode (the reference the motion is measured from, and
+    the seed)."""
 
     def __init__(self, case, kind, settings, linear, overrides, span):
         self.case, self.kind, self.s, self.linear, self.overrides = case, kind, settings, linear, overrides
         self.span = span
-        self.carry = None   # (dq, dq_t): ODE2 coordinates and rates from the previous speed's static state
+        self.dyn = None        # the integrated coupling, its outputs, its last state and accelerations
         self.t_offset = 0.0
         self.histories = []
         self.prepared = {}
@@ -156,8 +177,8 @@ class _Sweeper:
         return complex(np.interp(V, sp[ok], lam[ok].real), np.interp(V, sp[ok], lam[ok].imag))
 
     def prepare(self, V):
-        """The coupling at V, its static state (aerodynamic states enabled), the tip outputs, the
-        linearisation about it and the hump eigenpair's index; kept for the way back down."""
+        """The coupling at V, its static state (aerodynamic states enabled), its tip deflection,
+        the linearisation about it and the hump eigenpair; kept for the way back down."""
         if V not in self.prepared:
             s = self.s
             cp = self.case.coupling(self.kind, root_angle_deg=s["root_aoa_deg"], speed=V,
@@ -165,47 +186,44 @@ class _Sweeper:
             static_aeroelastic(cp, StaticSettings(n_steps=s["static_steps"]))
             cp.enable_unsteady()
             state0 = cp.model.state()
-            outs = wing_outputs(cp)
-            y_static = 100.0 * outs["tip_deflection"](cp.model) / self.span
+            y_static = 100.0 * wing_outputs(cp)["tip_deflection"](cp.model) / self.span
             system = linearise_coupled(cp, state0)
-            lam, Z, share = eigen_with_shares(system)
+            lam, Z = system.eigen()
             j = int(np.argmin(np.abs(lam - self.hump_guess(V))))
-            # the structural modes the time step resolves (at least four steps per period)
-            slow = (share >= STRUCTURAL_SHARE) & (lam.imag >= 0) & (np.abs(lam) <= 0.5 * np.pi / s["step_size"])
-            slow[j] = True
-            self.prepared[V] = (cp, state0, outs, y_static, system, lam[j], Z[:, j], lam[slow], Z[:, slow])
+            self.prepared[V] = (cp, state0, y_static, system, lam[j], Z[:, j])
         return self.prepared[V]
 
     def run(self, V, direction):
         s = self.s
-        cp, state0, outs, y_static, system, lam_j, phi_j, lam_slow, Z_slow = self.prepare(V)
+        cp0, state0, y_static, system, lam_j, phi_j = self.prepare(V)
         n, free = system.n_q, system.structure.free
-        dz = np.zeros(system.A.shape[0])   # deviation from the static state, z = [q, q_t, x_a] (free)
-        carried = 0.0
-        if self.carry is not None:
-            dq, dv = self.carry
-            dz = carried_deviation(lam_slow, Z_slow, n, dq[free], dv[free])
-            carried = float(np.abs(dq[free]).max())
-        seeded = self.carry is None or (s["reseed"] and carried < s["seed_amplitude"])
+        fresh = self.dyn is None
+        if fresh:   # (first speed, or after a failed run) this speed's own coupling, from its static state
+            switch_speed(cp0, V)
+            self.dyn = dict(cp=cp0, outputs=wing_outputs(cp0))
+            state, q_tt0 = state0.copy(), np.zeros(cp0.model.n_ode2)
+        else:       # the wing as it was at the end of the previous speed, the air now at V
+            switch_speed(self.dyn["cp"], V)
+            state, q_tt0 = self.dyn["state"], self.dyn["q_tt"].copy()
+        cp = self.dyn["cp"]
+        # the carried oscillation as a displacement at the hump frequency (the quasi-static shift
+        # from the previous speed's equilibrium is no disturbance)
+        carried = 0.0 if fresh else float(np.abs(state.q_t[free]).max() / abs(lam_j))
+        seeded = fresh or (s["reseed"] and carried < s["seed_amplitude"])
         if seeded:
             phi = phi_j * s["seed_amplitude"] / np.abs(phi_j[:n]).max()
-            dz += np.concatenate([phi[:n].real, (lam_j * phi[:n]).real, phi[2 * n:].real])
-        state = perturbed_state(state0, system, dz)
-        # initial accelerations of the linear system about this static state, E dz/dt = A dz (for the
-        # seed alone Re(lambda^2 phi)): Exudyn's own (M q_tt = f at t = 0) diverge in the first steps
-        # here, and the previous speed's accelerations belong to the previous speed's loads
-        try:
-            dz_t = np.linalg.solve(system.E, system.A @ dz)
-        except np.linalg.LinAlgError:   # a singular E (massless rotations): the least-squares rates
-            dz_t = np.linalg.lstsq(system.E, system.A @ dz, rcond=None)[0]
-        q_tt0 = np.zeros(cp.model.n_ode2)
-        q_tt0[free] = dz_t[n:2 * n]
+            z = np.concatenate([phi[:n].real, (lam_j * phi[:n]).real, phi[2 * n:].real])
+            if cp is not cp0:   # the aerodynamic part of the mode is in the other coupling's states
+                z[2 * n:] = 0.0
+            state = perturbed_state(state, system, z)
+            q_tt0[free] += (lam_j ** 2 * phi[:n]).real   # the mode's own acceleration: no O(step) start error
         cp.model.set_state(state)
         cp.invalidate_caches()
         rates = (q_tt0, cp.aero_state_rates(0.0) if cp.ode1_node is not None else None)
+        outs = self.dyn["outputs"]
         outputs = {k: outs[k] for k in ("tip_deflection", "tip_twist")}
         dyn = DynamicSettings(t_end=s["t_per_speed"], step_size=s["step_size"], spectral_radius=s["spectral_radius"],
-                              initial_accelerations=False,
+                              initial_accelerations=False, jacobian_every_step=s["jacobian_every_step"],
                               relative_tolerance=s["relative_tolerance"], absolute_tolerance=1e-6, max_iterations=50)
         stopped = None
         try:
@@ -237,15 +255,14 @@ class _Sweeper:
                          peak_to_peak_percent_span=None, mean_tip_deflection_percent=None, frequency_Hz=None,
                          tip_twist_amplitude_deg=None, envelope_rate=None, fit_rate=None, fit_frequency_Hz=None,
                          trend=None, settled=False, lco=False)
-        # carried to the next speed: the final deviation from this speed's static state (nothing
-        # after a failed step: the next speed starts from its static state and the seed)
+        # carried to the next speed: the final state and accelerations (after a failed step the next
+        # speed starts afresh from its own static state and the seed)
         if stopped is None:
             import exudyn as exu
             sd, CUR = cp.model.mbs.systemData, exu.ConfigurationType.Current
-            self.carry = (np.array(sd.GetODE2Coordinates(CUR)) - state0.q,
-                          np.array(sd.GetODE2Coordinates_t(CUR)) - state0.q_t)
+            self.dyn.update(state=cp.model.state(CUR), q_tt=np.array(sd.GetODE2Coordinates_tt(CUR)))
         else:
-            self.carry = None
+            self.dyn = None
         return point
 
 

@@ -13,8 +13,9 @@ singular-perturbation approximation alike). The singular-perturbation approximat
 Int. J. Control 50, 1989) keeps the steady gain D - C A^-1 B exact, so static and trimmed
 states, and a time run started from them, are the same as with the full model; truncation
 keeps the high-frequency limit instead. Square-root algorithm (Laub et al., IEEE TAC 32, 1987;
-Tombs & Postlethwaite 1987) on dense Gramians from scipy's Lyapunov solver: O(n^3), fine for
-the ~10^3 states of coupled wings.
+Tombs & Postlethwaite 1987) on low-rank Gramian factors from the factored sign-function
+iteration (gramian_factors): O(n^3) in matrix products, a few seconds for the ~10^3 states of
+a coupled wing.
 
 Only A, B and C are reduced; the feedthrough D (changed by residualisation) and the rate term
 E are the model's. Several input matrices that share the states (e.g. the kinematic and the
@@ -56,36 +57,102 @@ class BalancedBasis:
         return float(2.0 * np.sum(self.hsv[order:]))
 
 
-def _gramian_factor(X):
-    """L with X = L L^T for a symmetric positive semi-definite Gramian (negative round-off
-    eigenvalues clipped; Cholesky fails on the numerically rank-deficient Gramians of wakes)."""
-    X = 0.5 * (X + X.T)
-    w, V = np.linalg.eigh(X)
-    return V * np.sqrt(np.clip(w, 0.0, None))[None, :]
+def _compress(Z, rtol=1e-13):
+    """A factor with Z Z^T unchanged up to rtol of its largest singular value, with the fewest
+    columns (thin QR, then the SVD of R)."""
+    Q, R = np.linalg.qr(Z, mode="reduced")
+    U, s, _ = np.linalg.svd(R, full_matrices=False)
+    keep = s > rtol * s[0] if s.size and s[0] > 0 else np.zeros(s.size, bool)
+    return Q @ (U[:, keep] * s[keep][None, :])
+
+
+def gramian_factors(A, B, C, tolerance=1e-10, max_iterations=100):
+    """Factors (L_c, Z_o) of the controllability and observability Gramians, P = L_c L_c^T
+    (A P + P A^T + B B^T = 0) and Q = Z_o Z_o^T (A^T Q + Q A + C^T C = 0).
+
+    Sign-function iteration with determinant scaling (Roberts 1980; Benner & Quintana-Orti
+    1999): A_{k+1} = (g A_k + (g A_k)^-1) / 2 tends to sign(A) = -I for a Hurwitz A, carrying
+    P_{k+1} = (g P_k + A_k^-1 P_k A_k^-T / g) / 2 (dense: the wake's transport excites every
+    state, P has full rank) and Q in low-rank factored form (Z_{k+1} = [g^1/2 Z_k,
+    g^-1/2 A_k^-T Z_k] / 2^1/2, compressed: the section loads see a few hundred directions).
+    Both share one LU and inverse per step (~9 steps); matrix products only, several times faster
+    than Bartels-Stewart for the ~10^3 states of a wake. L_c from the eigen-decomposition of P
+    (Cholesky fails on its numerically rank-deficient part). Raises AeroInputError when A is
+    not stable (the iteration then does not reach -I)."""
+    n = A.shape[0]
+    I = np.eye(n)
+    A_k, P, Z_o = np.array(A, float), B @ B.T, np.array(C, float).T.copy()
+    for _ in range(max_iterations):
+        lu = sla.lu_factor(A_k, check_finite=False)
+        diag = np.abs(np.diag(lu[0]))
+        if not np.all(diag > 0):
+            raise AeroInputError("balanced reduction: A is singular (a non-decaying aerodynamic state)")
+        g = float(np.exp(-np.mean(np.log(diag))))           # |det A_k|^(-1/n)
+        A_inv = sla.lu_solve(lu, I, check_finite=False)
+        P = 0.5 * (g * P + (A_inv @ P @ A_inv.T) / g)
+        r = np.sqrt(g)
+        Z_o = _compress(np.hstack([r * Z_o, (A_inv.T @ Z_o) / r]) / np.sqrt(2.0))
+        A_next = 0.5 * (g * A_k + A_inv / g)
+        change = np.linalg.norm(A_next - A_k, 1) / np.linalg.norm(A_next, 1)
+        A_k = A_next
+        if change < tolerance:
+            break
+    if not np.allclose(A_k, -I, rtol=0.0, atol=1e-6):
+        raise AeroInputError("balanced reduction: A is not stable (its matrix sign is not -I); "
+                             "balanced reduction needs decaying aerodynamic states")
+    P = 0.25 * (P + P.T)                                    # the limit is 2 P
+    w, V = np.linalg.eigh(P)
+    return V * np.sqrt(np.clip(w, 0.0, None))[None, :], Z_o / np.sqrt(2.0)
 
 
 def balanced_basis(A, B, C) -> BalancedBasis:
-    """Balancing transformation of dx/dt = A x + B u, y = C x (A Hurwitz). Raises
-    AeroInputError if A has an eigenvalue with a non-negative real part."""
+    """Balancing transformation of dx/dt = A x + B u, y = C x (A Hurwitz; square-root method
+    on the Gramian factors of gramian_factors). Raises AeroInputError if A is not stable."""
     A = np.asarray(A, float)
     B = np.atleast_2d(np.asarray(B, float))
     C = np.atleast_2d(np.asarray(C, float))
     n = A.shape[0]
     if A.shape != (n, n) or B.shape[0] != n or C.shape[1] != n:
         raise AeroInputError(f"balanced_basis: A {A.shape}, B {B.shape}, C {C.shape} do not fit")
-    lam = np.linalg.eigvals(A)
-    if np.max(lam.real) >= 0.0:
-        raise AeroInputError(f"balanced_basis: A is not stable (max Re(eig) = {np.max(lam.real):.3g} 1/s); "
-                             "balanced reduction needs decaying aerodynamic states")
-    P = sla.solve_continuous_lyapunov(A, -B @ B.T)      # controllability Gramian
-    Q = sla.solve_continuous_lyapunov(A.T, -C.T @ C)    # observability Gramian
-    Lc, Lo = _gramian_factor(P), _gramian_factor(Q)
-    U, s, Vt = np.linalg.svd(Lo.T @ Lc)
+    Lc, Lo = gramian_factors(A, B, C)
+    U, s, Vt = np.linalg.svd(Lo.T @ Lc, full_matrices=False)
     k = int(np.sum(s > 1e-14 * s[0])) if s.size and s[0] > 0 else 0
     S = 1.0 / np.sqrt(s[:k])
     T_r = Lc @ Vt[:k].T * S[None, :]
     T_l = (S[:, None] * U[:, :k].T) @ Lo.T
     return BalancedBasis(s, T_r, T_l)
+
+
+_BASES = {}          # content key -> BalancedBasis (the last few; see cached_balanced_basis)
+_BASES_KEPT = 4
+
+
+def _scale_free_key(*matrices, digits=6):
+    """A hash of the matrices, each divided by its largest entry and rounded to `digits`
+    significant digits: equal for models that differ only by scale factors (and round-off)."""
+    import hashlib
+    h = hashlib.sha1()
+    for M in matrices:
+        M = np.asarray(M, float)
+        scale = float(np.max(np.abs(M))) if M.size else 1.0
+        h.update(np.array(M.shape, np.int64).tobytes())
+        h.update(np.round(M / (scale or 1.0), digits).tobytes())
+    return h.hexdigest()
+
+
+def cached_balanced_basis(A, B, C) -> BalancedBasis:
+    """balanced_basis(A, B, C), kept for the last few models: a model that differs from a kept
+    one only by scale factors of A, B and C (the unsteady VLM of the same lattice and flow
+    direction at another speed or density, e.g. every coupling of a gust family or a speed
+    sweep) reuses its basis (it balances it up to a constant state scaling)."""
+    key = _scale_free_key(A, B, C)
+    basis = _BASES.get(key)
+    if basis is None:
+        basis = balanced_basis(A, B, C)
+        while len(_BASES) >= _BASES_KEPT:
+            _BASES.pop(next(iter(_BASES)))
+        _BASES[key] = basis
+    return basis
 
 
 @dataclass
@@ -133,11 +200,11 @@ def reduce_operator(A, B, C, tolerance=1e-5, order=None, method="residualise", b
     balanced only by scale factors of A, B and C (the unsteady VLM at another speed or density:
     A and B scale with the speed, C with density x speed, so the Gramians scale and the basis
     balances it up to a constant state scaling, which neither truncation nor residualisation
-    sees); default: computed here."""
+    sees); default: cached_balanced_basis(A, B, C)."""
     if method not in METHODS:
         raise AeroInputError(f"reduction method: must be one of {METHODS}, got {method!r}")
     if basis is None:
-        basis = balanced_basis(A, B, C)
+        basis = cached_balanced_basis(A, B, C)
     k = basis.T_r.shape[1]
     if order is None:
         r = basis.order_for(tolerance)

@@ -33,6 +33,25 @@ def test_hankel_singular_values_match_the_closed_form_gramians():
     assert np.allclose(basis.T_r.T @ Q @ basis.T_r, np.diag(basis.hsv[:k]), atol=1e-9 * basis.hsv[0])
 
 
+def test_sign_function_gramians_match_bartels_stewart_on_a_transport_chain():
+    """A non-normal wake-like system (upwind transport chains fed back through a dense row, as
+    the VLM's trailing-edge circulation): the Gramians of gramian_factors against scipy's
+    Bartels-Stewart solver (an independent algorithm). Measured: 4e-14 / 1.4e-14 relative."""
+    from aero.model_reduction import gramian_factors
+    import scipy.linalg as sla
+    rng = np.random.default_rng(7)
+    K, columns = 30, 4
+    chain = -np.eye(K) + np.diag(np.ones(K - 1), -1)
+    A = 20.0 * np.kron(np.eye(columns), chain)
+    A[::K] += 0.3 * rng.normal(size=(columns, K * columns)) / K        # feedback into each chain's first state
+    B, C = rng.normal(size=(K * columns, 3)), rng.normal(size=(2, K * columns))
+    assert np.max(np.linalg.eigvals(A).real) < 0
+    L_c, Z_o = gramian_factors(A, B, C)
+    P, Q = sla.solve_continuous_lyapunov(A, -B @ B.T), sla.solve_continuous_lyapunov(A.T, -C.T @ C)
+    assert np.abs(L_c @ L_c.T - P).max() <= 1e-10 * np.abs(P).max()
+    assert np.abs(Z_o @ Z_o.T - Q).max() <= 1e-10 * np.abs(Q).max()
+
+
 def _frequency_error(A, B, C, D, Ar, Br, Cr, Dr, omegas):
     err = 0.0
     for w in omegas:
@@ -110,7 +129,8 @@ def test_reduced_vlm_follows_the_full_wake_within_the_bound_and_keeps_its_steady
 
 
 def test_patil_flutter_and_gust_response_with_the_reduced_wake_match_the_full_wake():
-    """The case default (reduction_tolerance 1e-4) against the full wake (0), Patil wing VLM:
+    """The case default (reduction_tolerance 1e-4) against the full wake (0), Patil wing VLM
+    (4 x 8 panels: 264 wake states, 51 kept):
     flutter and divergence speeds of one sweep, and the 1-cos gust response (linear and
     nonlinear peak tip deflection). Measured: flutter 2.4e-6, divergence 1e-12, linear peak
     1e-8, nonlinear 1.7e-5 relative (the nonlinear difference is mostly Newton's tolerance:
@@ -126,9 +146,10 @@ def test_patil_flutter_and_gust_response_with_the_reduced_wake_match_the_full_wa
     assert case.aero_spec("aero").vlm.reduction_tolerance == 1e-4
     results = {}
     for tol in (0.0, 1e-4):
-        cp = case.coupling("vlm", vlm_overrides={"reduction_tolerance": tol})
+        mesh = {"reduction_tolerance": tol, "n_chordwise": 4, "spanwise_subdivisions": 1}   # 264 wake states
+        cp = case.coupling("vlm", vlm_overrides=mesh)
         sw = sweep(cp, np.linspace(20.0, 45.0, 11))
-        cp = case.coupling("vlm", speed=25.0, vlm_overrides={"reduction_tolerance": tol})
+        cp = case.coupling("vlm", speed=25.0, vlm_overrides=mesh)
         r = gust_response(cp, OneMinusCosineGust(1.0, 20.0, x_start=-1.0), t_end=2.0, step_size=0.01)
         peak = {k: np.abs(getattr(r, k)["tip_deflection"] - r.static["tip_deflection"]).max()
                 for k in ("linear", "nonlinear")}

@@ -80,7 +80,7 @@ def gramian_factors(A, B, C, tolerance=1e-10, max_iterations=100):
     (Cholesky fails on its numerically rank-deficient part). Raises AeroInputError when A is
     not stable (the iteration then does not reach -I)."""
     n = A.shape[0]
-    I = np.eye(n)
+    identity = np.eye(n)
     A_k, P, Z_o = np.array(A, float), B @ B.T, np.array(C, float).T.copy()
     for _ in range(max_iterations):
         lu = sla.lu_factor(A_k, check_finite=False)
@@ -88,7 +88,7 @@ def gramian_factors(A, B, C, tolerance=1e-10, max_iterations=100):
         if not np.all(diag > 0):
             raise AeroInputError("balanced reduction: A is singular (a non-decaying aerodynamic state)")
         g = float(np.exp(-np.mean(np.log(diag))))           # |det A_k|^(-1/n)
-        A_inv = sla.lu_solve(lu, I, check_finite=False)
+        A_inv = sla.lu_solve(lu, identity, check_finite=False)
         P = 0.5 * (g * P + (A_inv @ P @ A_inv.T) / g)
         r = np.sqrt(g)
         Z_o = _compress(np.hstack([r * Z_o, (A_inv.T @ Z_o) / r]) / np.sqrt(2.0))
@@ -97,7 +97,7 @@ def gramian_factors(A, B, C, tolerance=1e-10, max_iterations=100):
         A_k = A_next
         if change < tolerance:
             break
-    if not np.allclose(A_k, -I, rtol=0.0, atol=1e-6):
+    if not np.allclose(A_k, -identity, rtol=0.0, atol=1e-6):
         raise AeroInputError("balanced reduction: A is not stable (its matrix sign is not -I); "
                              "balanced reduction needs decaying aerodynamic states")
     P = 0.25 * (P + P.T)                                    # the limit is 2 P

@@ -108,6 +108,8 @@ def vlm_operator(sections: SectionFrames, n_chordwise=4, spanwise_subdivisions=1
     e_c /= np.linalg.norm(e_c)
     W_kin = lat.kinematics_to_normalwash()
     cache = {}
+    bases = {}     # flow direction -> BalancedBasis: one basis per direction for this operator, so that
+                   # the reduced states keep their meaning when the speed changes during a run
 
     def unsteady_model(flow):
         return UnsteadyVLM(lat, _flow_velocity(flow, e_c), float(flow.density), wake=wake)
@@ -118,9 +120,13 @@ def vlm_operator(sections: SectionFrames, n_chordwise=4, spanwise_subdivisions=1
             full = unsteady_model(flow).state_space("normalwash", "section")
             ss, info = full, None
             if reduction_tolerance > 0 and full.n_states:
-                # the basis is kept by content: the speed and density only scale the Gramians
-                # (A and B scale with V, C with rho V), so a sweep projects instead of re-balancing
-                rom = reduce_operator(full.A, full.B, full.C, reduction_tolerance, method=reduction_method)
+                # the speed and density only scale the Gramians (A and B scale with V, C with rho V):
+                # a sweep projects on the direction's basis instead of re-balancing (other operators
+                # of the same lattice find it in reduce_operator's content cache)
+                direction = tuple(np.round(np.asarray(key[0]) / np.linalg.norm(key[0]), 12))
+                rom = reduce_operator(full.A, full.B, full.C, reduction_tolerance, method=reduction_method,
+                                      basis=bases.get(direction))
+                bases.setdefault(direction, rom.basis)
                 A, B, C, D = rom.matrices(full.B, full.D)
                 ss = StateSpace(A, B, C, D, full.E, "normalwash", "section")
                 info = {"full_states": full.n_states, "states": rom.order, "method": rom.method,

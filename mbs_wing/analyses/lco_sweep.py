@@ -118,13 +118,14 @@ def classify(a_last, a_prev, window, settle_tolerance, lco_min):
 
 
 def band_edges(points):
-    """onset: the first speed with a limit cycle (after one without, or at the start), offset:
-    the first speed without one after that; the speeds in sweep order; None when not seen."""
+    """onset: the first speed, in sweep order, whose motion grows or holds a limit cycle (after one
+    where it decays, or at the start); offset: the first speed after that where it decays; None
+    when not seen."""
     onset = offset = None
     for p in points:
-        if onset is None and p["lco"]:
+        if onset is None and p["oscillating"]:
             onset = p["speed"]
-        elif onset is not None and not p["lco"]:
+        elif onset is not None and not p["oscillating"]:
             offset = p["speed"]
             break
     return onset, offset
@@ -248,13 +249,13 @@ class _Sweeper:
             point.update(lco_amplitude_percent_span=a, previous_window_amplitude_percent=a_prev,
                          peak_to_peak_percent_span=2 * a, mean_tip_deflection_percent=mean, frequency_Hz=freq,
                          tip_twist_amplitude_deg=tw_a, envelope_rate=rate, fit_rate=fit[0], fit_frequency_Hz=fit[1],
-                         trend=trend,
-                         settled=trend == "settled", lco=lco)
+                         trend=trend, settled=trend == "settled", lco=lco,
+                         oscillating=bool(lco or trend == "growing"))
         else:
             point.update(lco_amplitude_percent_span=None, previous_window_amplitude_percent=None,
                          peak_to_peak_percent_span=None, mean_tip_deflection_percent=None, frequency_Hz=None,
                          tip_twist_amplitude_deg=None, envelope_rate=None, fit_rate=None, fit_frequency_Hz=None,
-                         trend=None, settled=False, lco=False)
+                         trend=None, settled=False, lco=False, oscillating=False)
         # carried to the next speed: the final state and accelerations (after a failed step the next
         # speed starts afresh from its own static state and the seed)
         if stopped is None:

@@ -36,10 +36,10 @@ MEASURED = Table("A published limit-cycle amplitude at one speed (drawn beside t
     Field("source", "string", "", description="where the number comes from"),
 ))
 
-SCHEMA = Table("Nonlinear time responses along a speed sweep up and then down at one root angle, each speed "
-               "started from the previous speed's final deviation from its static state: limit-cycle amplitude, "
-               "frequency and growth per speed, onset / offset per sweep direction (hysteresis), beside the linear "
-               "onset / offset of the hump mode.", (
+SCHEMA = Table("Nonlinear time responses along a speed sweep up and then down at one root angle: one coupled "
+               "model integrated through the speeds, its airspeed switched at each and its motion carried on: "
+               "limit-cycle amplitude, frequency and growth per speed, onset / offset per sweep direction "
+               "(hysteresis), beside the linear onset / offset of the hump mode.", (
     Field("models", "strings", ["vlm"], description="aerodynamic models", choices=("strip", "vlm"), unique=True),
     Field("root_aoa_deg", "number", REQUIRED, "deg", "root angle of attack (rigid pitch of the wing)"),
     Field("speeds", "numbers", REQUIRED, "m/s", "ascending airspeeds: swept up through all of them, then down "
@@ -68,7 +68,8 @@ SCHEMA = Table("Nonlinear time responses along a speed sweep up and then down at
           "without numerical damping, whose energy drift in the large rotations of a limit cycle made Newton "
           "diverge within 1-1.5 s past 44 m/s (Pazy VLM); 0.8 damps what the step cannot resolve and changes the "
           "decay rate of a 36 Hz mode at 1 ms by 0.1 % (tests/test_lco_sweep.py)", ge=0, le=1),
-    Field("jacobian_every_step", "bool", False, description="refresh Newton's Jacobian at every time step"),
+    Field("jacobian_every_step", "bool", False, description="refresh Newton's Jacobian at every time step (Pazy "
+          "VLM: 5.6 times the cost)"),
     Field("relative_tolerance", "number", 1e-6, "-", "Newton tolerance of the time integration", gt=0),
     Field("vlm_wake_length_chords", "number", None, "chords", "VLM wake length for this analysis (default: "
           "[aero.vlm])", gt=0),

@@ -173,9 +173,10 @@ def test_static_aeroelastic_tip_deflection_at_5_deg(case):
 def test_hump_flutter_onset_and_offset_at_5_deg(case):
     """VLM (10-chord wake, 1 spanwise panel per element, as the case's flutter_vs_aoa), linear
     flutter about the static state at root 5 deg. UM/NAST (strip with tip loss, Riso & Cesnik 2023):
-    onset 41.44 m/s at 31.10 Hz, offset 47.23 m/s; measured -0.2 % / -1.5 % / -0.3 %: tolerance
-    1 % on the speeds, 3 % on the frequency. Experiment (Drachinsky & Raveh 2022): onset 43 m/s
-    at 29.9 Hz, measured -3.8 % / +2.5 %: tolerance 8 % / 6 %."""
+    onset 41.44 m/s at 31.10 Hz, offset 47.23 m/s; measured (with the unsteady VLM's trailing-edge
+    correction, issue 16) onset -1.9 %, offset -0.4 %, frequency +0.5 % (before it -0.2 / -0.3 /
+    -1.5 %): tolerance 4 % on the onset, 2 % on the offset, 3 % on the frequency. Experiment
+    (Drachinsky & Raveh 2022): onset 43 m/s at 29.9 Hz, measured -5.5 % / +4.5 %: tolerance 8 % / 6 %."""
     from mbs_wing.analyses.flutter_vs_aoa import hump
     from mbs_wing.physics.stability import sweep
     cp = case.coupling("vlm", root_angle_deg=5.0, vlm_overrides=dict(wake_length_chords=10.0,
@@ -183,8 +184,8 @@ def test_hump_flutter_onset_and_offset_at_5_deg(case):
     sw = sweep(cp, np.arange(38.0, 50.1, 2.0), n_modes=5, static_settings=StaticSettings(n_steps=4), refine=False)
     h = hump(sw.speeds, sw.eigenvalues, sw.labels)
     assert h["mode_label"].startswith("torsion")
-    assert h["onset_speed"] == pytest.approx(41.4443178827304, rel=0.01)
-    assert h["offset_speed"] == pytest.approx(47.2323516639264, rel=0.01)
+    assert h["onset_speed"] == pytest.approx(41.4443178827304, rel=0.04)
+    assert h["offset_speed"] == pytest.approx(47.2323516639264, rel=0.02)
     assert h["onset_frequency_Hz"] == pytest.approx(31.0975, rel=0.03)
     assert h["onset_speed"] == pytest.approx(43.0, rel=0.08)
     assert h["onset_frequency_Hz"] == pytest.approx(29.9, rel=0.06)

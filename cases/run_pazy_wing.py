@@ -4,6 +4,7 @@ nonlinear time responses quoted in the README and cases/data/pazy_sources.md.
     python cases/run_pazy_wing.py [OUT_DIR]            # the case's default analyses (about 1.5 min)
     python cases/run_pazy_wing.py --sensitivity        # effect of each modelling choice (JSON on stdout)
     python cases/run_pazy_wing.py --lco [OUT_DIR]      # nonlinear time responses past the hump onset (VLM, 5 deg)
+    python cases/run_pazy_wing.py --residual           # evidence on the 5 deg static residual (JSON on stdout)
 
 Nothing here is tuned toward the measurements: each variant changes one documented modelling choice
 and reports what it does."""
@@ -164,11 +165,46 @@ def lco(out_dir, speeds=(44.0, 46.0, 40.0), t_end=2.5):
     return rows
 
 
+#: measured tip deflection of the bending test with skin, % of the semi-span, per tip mass in kg
+#: (03_2023_JA_Riso_Cesnik/03_Static_Structural/05_Experimental_Bending/static_bending_sweep_skin1_disp_exp.txt)
+BENDING_TEST = {0.2: -4.2519, 0.4: -8.4216, 0.6: -12.4874, 0.8: -16.4542, 1.0: -21.1515, 1.2: -24.4658,
+                1.4: -28.4852, 1.6: -31.8348, 1.8: -34.9030}
+
+
+def residual():
+    """The checks behind README 'Causes of the 5 deg residual': the beam under the bending test's
+    tip masses (wing horizontal, from the self-weight state) against the test, and the VLM's tip
+    deflection and elastic tip twist at 5 deg over 5-56 m/s (to set beside the measured sweeps)."""
+    from mbs_wing.physics.response import wing_outputs
+    case = load_case(CASE)
+
+    def tip(loads):
+        spec = case.model_spec(static_loads=loads, gravity=True)
+        spec.gravity_G = (0.0, 0.0, -9.81)
+        model = build_model(spec)
+        solve_static(model, StaticSettings(n_steps=10, relative_tolerance=1e-6))
+        return 100 * float(model.tip_displacement("wing")[2]) / SEMI_SPAN
+    rest = tip({})
+    bending = {f"{m:g} kg": dict(model=round(tip({"tip_1kg": m}) - rest, 3), test=e) for m, e in BENDING_TEST.items()}
+    cp = case.coupling("vlm", root_angle_deg=5.0)
+    twist = wing_outputs(cp)["tip_twist"]
+    static = []
+    for V in (5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0, 56.0):
+        cp.set_flow(replace(cp.flow, speed=V))
+        static_aeroelastic(cp, StaticSettings(n_steps=4))
+        static.append(dict(speed=V, tip_deflection_percent=round(100 * float(cp.model.tip_displacement(cp.member)[2])
+                                                                   / SEMI_SPAN, 3),
+                           tip_twist_deg=round(float(np.degrees(twist(cp.model))), 3)))
+    return {"bending_test_percent": bending, "vlm_5deg": static}
+
+
 if __name__ == "__main__":
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     out = args[0] if args else "results"
     if "--sensitivity" in sys.argv:
         print(json.dumps(sensitivity(), indent=1))
+    elif "--residual" in sys.argv:
+        print(json.dumps(residual(), indent=1))
     elif "--lco" in sys.argv:
         print(json.dumps(lco(out), indent=1))
     else:

@@ -108,14 +108,16 @@ def _fit(t, y, duration):
     return float(f.sigma), float(f.omega / (2 * np.pi))
 
 
-def classify(a_last, a_prev, window, settle_tolerance, lco_min):
+def classify(a_last, a_prev, window, settle_tolerance, lco_min, linear_rate):
     """(trend 'settled' | 'growing' | 'decaying', envelope rate 1/s, limit cycle?) of a response
-    whose amplitude went from a_prev to a_last over one window (s)."""
+    whose amplitude went from a_prev to a_last over one window (s). A limit cycle: at least lco_min
+    and not decaying, or still decaying where the static state is linearly unstable (linear_rate,
+    Re lambda of the hump, > 0: the motion cannot die out there, it is settling from above)."""
     ratio = a_last / a_prev if a_prev > 0 else np.inf
     rate = float(np.log(ratio) / window) if 0 < ratio < np.inf else None
     settled = abs(ratio - 1.0) <= settle_tolerance
     trend = "settled" if settled else "growing" if ratio > 1 else "decaying"
-    return trend, rate, bool(trend != "decaying" and a_last >= lco_min)
+    return trend, rate, bool(a_last >= lco_min and (trend != "decaying" or linear_rate > 0))
 
 
 def band_edges(points):
@@ -245,7 +247,8 @@ class _Sweeper:
         if stopped is None and t[-1] >= 2 * s["measure_cycles"] * period:
             a, a_prev, mean, freq, window = window_amplitudes(t, y, period, s["measure_cycles"])
             tw_a = window_amplitudes(t, tw, period, s["measure_cycles"])[0]
-            trend, rate, lco = classify(a, a_prev, window, s["settle_tolerance"], s["lco_min_amplitude_percent"])
+            trend, rate, lco = classify(a, a_prev, window, s["settle_tolerance"], s["lco_min_amplitude_percent"],
+                                         lam_j.real)
             fit = _fit(t, y, 2 * window)
             point.update(lco_amplitude_percent_span=a, previous_window_amplitude_percent=a_prev,
                          peak_to_peak_percent_span=2 * a, mean_tip_deflection_percent=mean, frequency_Hz=freq,

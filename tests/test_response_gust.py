@@ -73,9 +73,10 @@ def test_vlm_gust_points_are_the_collocation_points_moving_with_the_wing(case):
     r0, n0 = vlm.gust_points()
     frames = cp.frames()
     r, n = cp.gust_points_G(frames)
-    assert r.shape == (cp.operator.lattice.n_panels, 3) == (32, 3)
+    P = 8 * 8 * 3                  # 8 elements x (8 chordwise x 3 spanwise panels per element)
+    assert r.shape == (cp.operator.lattice.n_panels, 3) == (P, 3)
     assert np.allclose(r, r0, rtol=0, atol=1e-14) and np.allclose(n, n0, rtol=0, atol=1e-14)
-    assert cp.gust_ss.B.shape == (cp.ss.n_states, 32) and np.array_equal(cp.gust_ss.A, cp.ss.A)
+    assert cp.gust_ss.B.shape == (cp.ss.n_states, P) and np.array_equal(cp.gust_ss.A, cp.ss.A)
     for t in (0.0, 0.3, 0.8, 1.7):
         d = X_START - r[:, 0] + V * t
         expected = np.where((d >= 0) & (d <= 2 * H), 0.05 * (1 - np.cos(np.pi * d / H)), 0.0)

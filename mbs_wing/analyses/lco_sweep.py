@@ -340,7 +340,7 @@ def run(case, name, settings, progress=QUIET):
         y = np.concatenate([h[1] for h in sweeper.histories])
         arrays[f"{kind}_t"], arrays[f"{kind}_tip_deflection_percent"] = t, y
         arrays[f"{kind}_speed"] = np.concatenate([np.full(h[0].size, h[2]) for h in sweeper.histories])
-        amp = lambda d: [p["lco_amplitude_percent_span"] if p["lco"] else 0.0 for p in points[d]]
+        amp = lambda d: [p["lco_amplitude_percent_span"] for p in points[d]]   # at the end of each dwell
         marks = [(f"linear {k}", [linear[f"{k}_speed"]], [0.0]) for k in ("onset", "offset")
                  if linear[f"{k}_speed"] is not None]
         published = {}
@@ -349,8 +349,8 @@ def run(case, name, settings, progress=QUIET):
             x_.append(m["speed"])
             y_.append(m["lco_amplitude_percent_span"])
         figures.append(FigureData(f"{case.name}_{name}_{kind}.png", "curves_and_points", dict(
-            curves=[("sweep up", speeds, amp("up")), ("sweep down", speeds[-1::-1], [points["up"][-1]["lco_amplitude_percent_span"]
-                                                                                    if points["up"][-1]["lco"] else 0.0] + amp("down"))],
+            curves=[("sweep up", speeds, amp("up")),
+                    ("sweep down", speeds[::-1], [points["up"][-1]["lco_amplitude_percent_span"]] + amp("down"))],
             points=marks + [(label, x_, y_) for label, (x_, y_) in published.items()], xlabel="airspeed, m/s",
             ylabel="limit-cycle amplitude (half peak-to-peak tip deflection), % of span",
             title=f"{case.name}: limit cycles along a speed sweep, root {settings['root_aoa_deg']:g} deg ({kind})")))

@@ -337,3 +337,22 @@ def test_cosine_chordwise_spacing_unsteady_lift_converges():
     print("cosine spacing, plunge lift error % (M = 4, 8, 16):", np.round(100 * errors, 2))
     assert np.all(np.diff(errors[:, 1:], axis=0) < 0)
     assert np.all(errors[:, 0] < 0.015) and np.all(errors[-1] < 0.025)
+
+
+def test_trailing_edge_correction_changes_only_the_rate_outputs():
+    """The correction acts in the output matrices only: A and B (the wake states) and the steady
+    gain are those of the plain lattice (exactly); E differs by the trailing-edge term only, whose
+    total normal force per unit dGamma_TE/dt is -rho Delta_TE / 4 x (span of the bound vortices)
+    (closed form: uniform chordwise panels Delta_TE = c / M, unswept flat wing, the tip ring
+    narrowed by the quarter-panel tip inset: 4 m - 0.25 m)."""
+    lat = build_lattice_from_planform(np.linspace(0, 4, 5), 1.0, 4, mirror_plane="xz")
+    kw = dict(wake_length_chords=6)
+    on = UnsteadyVLM(lat, np.array([10.0, 0, 0]), 1.2, **kw)
+    off = UnsteadyVLM(lat, np.array([10.0, 0, 0]), 1.2, trailing_edge_correction=False, **kw)
+    a, b = on.state_space(), off.state_space()
+    assert np.array_equal(a.A, b.A) and np.array_equal(a.B, b.B)
+    assert np.allclose(a.steady_gain(), b.steady_gain(), rtol=1e-12, atol=1e-12 * np.abs(b.steady_gain()).max())
+    S = lat.n_strips
+    dGr = on.G_rate - off.G_rate                        # (2S, P) per unit dGamma/dt
+    assert np.allclose(dGr[:S][:, on.te_idx].sum(), -1.2 * (1.0 / 4) / 4 * 3.75, rtol=1e-12)
+    assert np.count_nonzero(np.abs(dGr).sum(0) > 0) == on.te_idx.size

@@ -107,44 +107,49 @@ def vlm_operator(sections: SectionFrames, n_chordwise=4, spanwise_subdivisions=1
     e_c = lat.strip_e_chord_G.mean(axis=0)
     e_c /= np.linalg.norm(e_c)
     W_kin = lat.kinematics_to_normalwash()
-    cache = {}
-    bases = {}     # flow direction -> BalancedBasis: one basis per direction for this operator, so that
-                   # the reduced states keep their meaning when the speed changes during a run
+    units = {}     # flow direction -> (full, reduced or None, info) at unit speed and density
 
     def unsteady_model(flow):
         return UnsteadyVLM(lat, _flow_velocity(flow, e_c), float(flow.density), wake=wake)
 
-    def normalwash_state_space(flow):
-        key = (tuple(_flow_velocity(flow, e_c)), float(flow.density))
-        if key not in cache:
-            full = unsteady_model(flow).state_space("normalwash", "section")
-            ss, info = full, None
+    def _unit(flow):
+        """The direction's models at V = 1 m/s, rho = 1 kg/m^3. The unsteady VLM scales exactly
+        (to round-off) with the flow: A and B with V, C and D with rho V, E with rho (the
+        lattice, the wake geometry and the influence coefficients depend on the direction only),
+        and so does its balanced reduction, whose states keep their meaning across speeds: a
+        sweep builds and balances once per direction."""
+        v = _flow_velocity(flow, e_c)
+        e_v = v / np.linalg.norm(v)
+        direction = tuple(np.round(e_v, 12))
+        if direction not in units:
+            full = UnsteadyVLM(lat, e_v, 1.0, wake=wake).state_space("normalwash", "section")
+            reduced, info = None, None
             if reduction_tolerance > 0 and full.n_states:
-                # the speed and density only scale the Gramians (A and B scale with V, C with rho V):
-                # a sweep projects on the direction's basis instead of re-balancing (other operators
-                # of the same lattice find it in reduce_operator's content cache)
-                direction = tuple(np.round(np.asarray(key[0]) / np.linalg.norm(key[0]), 12))
-                rom = reduce_operator(full.A, full.B, full.C, reduction_tolerance, method=reduction_method,
-                                      basis=bases.get(direction))
-                bases.setdefault(direction, rom.basis)
+                rom = reduce_operator(full.A, full.B, full.C, reduction_tolerance, method=reduction_method)
                 A, B, C, D = rom.matrices(full.B, full.D)
-                ss = StateSpace(A, B, C, D, full.E, "normalwash", "section")
+                reduced = StateSpace(A, B, C, D, full.E, "normalwash", "section")
                 info = {"full_states": full.n_states, "states": rom.order, "method": rom.method,
                         "tolerance": float(reduction_tolerance),
                         "relative_error_bound": rom.relative_error_bound}
-            if len(cache) >= 2:        # a flutter sweep asks for one flow after another
-                cache.pop(next(iter(cache)))
-            cache[key] = (ss, info)
-        ss, provider.reduction = cache[key]
-        return ss
+            if len(units) >= 4:
+                units.pop(next(iter(units)))
+            units[direction] = (full, reduced, info, full.steady_gain())
+        return units[direction], float(np.linalg.norm(v)), float(flow.density)
+
+    def normalwash_state_space(flow):
+        (full, reduced, info, _), V, rho = _unit(flow)
+        unit = full if reduced is None else reduced
+        provider.reduction = info
+        return StateSpace(V * unit.A, V * unit.B, rho * V * unit.C, rho * V * unit.D, rho * unit.E,
+                          "normalwash", "section")
 
     def provider(flow):
         return normalwash_state_space(flow).with_input_map(W_kin, "kinematics")
 
     def steady_gain(flow):
-        """Steady gain D - C A^-1 B of provider(flow) (the full wake's: residualisation keeps it)
-        without building the reduction."""
-        return unsteady_model(flow).state_space("kinematics").steady_gain()
+        """Steady gain D - C A^-1 B of provider(flow) (the full wake's: residualisation keeps it)."""
+        (*_, gain), V, rho = _unit(flow)
+        return rho * V * (gain @ W_kin)
 
     def gust_points():
         """(colloc_G (P,3), normals_G (P,3)) where normalwash_state_space's inputs act."""

@@ -513,8 +513,8 @@ def test_gust_response_export_reproduces_the_analysis_tip_history(tmp_path):
 
 
 def test_vlm_flutter_export_holds_the_panel_geometry(tmp_path):
-    """A VLM flutter export carries the lattice: the Patil wing's panels (8 chordwise x 3 spanwise
-    per element, 8 elements) cover its planform, 16 m x 1 m = 16 m^2 (closed form; measured to round-off,
+    """A VLM flutter export carries the lattice: the Patil wing's panels (8 chordwise x 2 spanwise
+    per element, the flutter analysis' 16 elements) cover its planform, 16 m x 1 m = 16 m^2 (closed form; measured to round-off,
     tolerance 1e-9), every collocation point lies inside its panel's quadrilateral (at 3/4 of
     its chord, mid-span of its ring: checked against the corners), and the strips are 1-based in the file."""
     path = tmp_path / "patil_vlm.mat"
@@ -522,7 +522,7 @@ def test_vlm_flutter_export_holds_the_panel_geometry(tmp_path):
                  "--model", "vlm"]) == 0
     data = scipy.io.loadmat(path)
     corners, colloc = data["panel_corners"], data["panel_collocation"]
-    assert corners.shape == (192, 4, 3) and colloc.shape == (192, 3)
+    assert corners.shape == (256, 4, 3) and colloc.shape == (256, 3)
     assert data["panel_area"].sum() == pytest.approx(16.0, rel=1e-9)
     # mid-span of each panel, at the free tip (y = 16 m) mid-span of its vortex ring, which the
     # quarter-panel tip inset narrows to 3/4 of the panel (aero.lattice, tip_inset = 0.25)
@@ -531,4 +531,4 @@ def test_vlm_flutter_export_holds_the_panel_geometry(tmp_path):
     trailing = corners[:, 3] + s * (corners[:, 2] - corners[:, 3])
     np.testing.assert_allclose(colloc, leading + 0.75 * (trailing - leading), atol=1e-9)
     strips = np.ravel(data["panel_strip"])
-    assert strips.min() == 1 and strips.max() == 8
+    assert strips.min() == 1 and strips.max() == 16

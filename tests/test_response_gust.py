@@ -73,7 +73,7 @@ def test_vlm_gust_points_are_the_collocation_points_moving_with_the_wing(case):
     r0, n0 = vlm.gust_points()
     frames = cp.frames()
     r, n = cp.gust_points_G(frames)
-    P = 8 * 8 * 3                  # 8 elements x (8 chordwise x 3 spanwise panels per element)
+    P = 8 * 8 * 2                  # 8 elements x (8 chordwise x 2 spanwise panels per element)
     assert r.shape == (cp.operator.lattice.n_panels, 3) == (P, 3)
     assert np.allclose(r, r0, rtol=0, atol=1e-14) and np.allclose(n, n0, rtol=0, atol=1e-14)
     assert cp.gust_ss.B.shape == (cp.ss.n_states, P) and np.array_equal(cp.gust_ss.A, cp.ss.A)

@@ -130,7 +130,7 @@ def test_sweep_starting_above_the_flutter_speed_reports_already_unstable(goland)
     assert abs(lam.imag - GOLAND_1945[1]) <= 0.1 * GOLAND_1945[1]
     assert result.unstable_at_start[0].structural_share > 0.5
 
-    settings = dict(goland.analyses["flutter"], models=["strip"], speed_range=[145.0, 160.0, 5.0],
+    settings = dict(goland.analyses["flutter"], models=["strip"], speed_range=[145.0, 160.0, 5.0], elements=None,
                     convergence_elements=None, convergence_chordwise=None, convergence_wake_chords=None,
                     strip_unsteady_variants=None, static_steps=2)
     output = flutter_analysis.run(goland, "flutter", settings)

@@ -14,6 +14,8 @@ from .base import AnalysisOutput, AnalysisType, FigureData, speed_range
 
 SCHEMA = Table("Flutter and divergence speed sweeps about the static aeroelastic states.", SWEEP_FIELDS + (
     UNSTEADY_VARIANTS,
+    Field("elements", "integer", None, description="beam elements of the aerodynamic member for this analysis "
+          "(default: the case's mesh; the structure and the strips / VLM columns are refined together)", ge=1),
     Field("convergence_elements", "integers", None, description="beam element counts of the convergence table", ge=1, study=True),
     Field("convergence_chordwise", "integers", None, description="VLM chordwise panel counts of the convergence table", ge=1, study=True),
     Field("convergence_wake_chords", "numbers", None, "chords", "VLM wake lengths of the convergence table", gt=0, study=True),
@@ -72,10 +74,12 @@ def convergence_rows(case, kind, settings, speeds, static, progress=QUIET, warni
     """Flutter and divergence speeds over the convergence parameters of the settings (a sweep
     that starts unstable adds a message to warnings)."""
     rows = []
+    mesh = dict(elements=settings["elements"])
     grid = [("elements", n, dict(elements=n)) for n in (settings["convergence_elements"] or [])]
     if kind == "vlm":
-        grid += [("n_chordwise", m, dict(vlm_overrides={"n_chordwise": m})) for m in (settings["convergence_chordwise"] or [])]
-        grid += [("wake_length_chords", L, dict(vlm_overrides={"wake_length_chords": L}))
+        grid += [("n_chordwise", m, dict(mesh, vlm_overrides={"n_chordwise": m}))
+                 for m in (settings["convergence_chordwise"] or [])]
+        grid += [("wake_length_chords", L, dict(mesh, vlm_overrides={"wake_length_chords": L}))
                  for L in (settings["convergence_wake_chords"] or [])]
     for parameter, value, kwargs in grid:
         cp = case.coupling(kind, **kwargs)
@@ -122,7 +126,7 @@ def run(case, name, settings, progress=QUIET):
     result, figures, warnings = {"divergence": {}, "sweep": {}, "span_loading": {}}, [], []
     title = f"{case.name}: {name}"
     for kind in settings["models"]:
-        cp = case.coupling(kind)
+        cp = case.coupling(kind, elements=settings["elements"])
         result["span_loading"][kind] = span_loading(cp)
         task = progress.task(f"{kind} sweep", len(speeds))
         sw = sweep(cp, speeds, n_modes=settings["n_modes"], static_settings=static, progress=task.update)
@@ -156,7 +160,8 @@ def run(case, name, settings, progress=QUIET):
         result["strip_unsteady"] = {}
         for variant, other in variants.items():
             task = progress.task(f"strip sweep, unsteady {variant}", len(speeds))
-            sw = sweep(other.coupling("strip"), speeds, n_modes=settings["n_modes"], static_settings=static,
+            sw = sweep(other.coupling("strip", elements=settings["elements"]), speeds, n_modes=settings["n_modes"],
+                       static_settings=static,
                        progress=task.update)
             message = unstable_message(sw, f"strip, unsteady {variant}")
             if message:
@@ -171,7 +176,8 @@ def run(case, name, settings, progress=QUIET):
             ylabel="section lift coefficient per rad", xlabel="arc length from the root [m]",
             title=f"{case.name}: steady span loading of the undeformed wing")))
     aero = case.aero_spec()
-    result["mesh"] = {"elements": case.member_elements(aero.member), "vlm": vars(aero.vlm), "strip": vars(aero.strip)}
+    result["mesh"] = {"elements": settings["elements"] or case.member_elements(aero.member), "vlm": vars(aero.vlm),
+                      "strip": vars(aero.strip)}
     return AnalysisOutput(result, figures, warnings)
 
 

@@ -136,27 +136,14 @@ def band_edges(points):
 
 def switch_speed(coupling, V):
     """Change the airspeed of a coupling whose aerodynamic states are Exudyn ODE1 coordinates,
-    keeping its state: the operator at V (AeroCoupling.set_flow) and the ODE1 object's state matrix
-    with it (enable_unsteady put the matrix of its own speed into the Exudyn object: as a
-    systemMatrix, or, for many states, in the sparse product of the rhs user function). The
-    wake states keep their meaning across speeds: the full wake's are panel circulations, and a
-    balanced reduction keeps one basis per flow direction (aero.interface: speed only scales the
-    Gramians; measured for the Pazy lattice, A(44 m/s) = 1.1 A(40 m/s) to 2e-15)."""
+    keeping its state: AeroCoupling.set_flow rebuilds the operator at V and puts its state
+    matrix into the Exudyn object. The wake states keep their meaning across speeds: the full
+    wake's are panel circulations, and a balanced reduction keeps one basis per flow direction
+    (aero.interface: speed only scales the Gramians; measured for the Pazy lattice,
+    A(44 m/s) = 1.1 A(40 m/s) to 2e-15)."""
     if coupling.flow.speed == float(V):
         return
     coupling.set_flow(replace(coupling.flow, speed=float(V)))
-    obj = getattr(coupling, "ode1_object", None)
-    if coupling.ode1_node is None or obj is None:
-        return
-    mbs, A = coupling.model.mbs, coupling.ss.A
-    if np.size(mbs.GetObject(obj)["systemMatrix"]):
-        mbs.SetObjectParameter(obj, "systemMatrix", A)
-    else:
-        import scipy.sparse as sp
-        A_sparse = sp.csr_matrix(A)
-        rhs = coupling._ode1_rhs   # the coupling's input term B u(q, q_t) (+ gust), as enable_unsteady uses it
-        mbs.SetObjectParameter(obj, "rhsUserFunction", lambda mbs_, t, item, x: A_sparse @ np.asarray(x) + rhs(t))
-    coupling.invalidate_caches()
 
 
 class _Sweeper:

@@ -186,7 +186,8 @@ def _settings(case, name):
 
 def build_exchange(case, name, elements=None, n_modes=None, model_kind=None, progress=QUIET, condition=None):
     """Exchange data (dict of format variables) of analysis `name` of case. elements: element
-    count of the analysis' member (default: the case's mesh; not for flight_modes); n_modes:
+    count of the analysis' member (default: the case's mesh, a flutter analysis' own `elements`;
+    not for flight_modes); n_modes:
     eigenpairs exported (default: the analysis' n_modes, 10 for static and flight_modes);
     model_kind: aerodynamic model of a flutter / flight_modes analysis (default: a flutter
     analysis' first model; for flight_modes strip if it has it); condition: flight condition of a flight_modes analysis
@@ -276,7 +277,7 @@ def _flutter_exchange(case, name, settings, head, elements, n_modes, model_kind,
     kind = _model_kind(settings, name, model_kind)
     speeds = speed_range(settings, f"analyses.{name}")
     static = StaticSettings(n_steps=settings["static_steps"])
-    cp = case.coupling(kind, elements=elements)
+    cp = case.coupling(kind, elements=elements or settings.get("elements"))   # default: the analysis' mesh
     task = progress.task(f"{kind} sweep", len(speeds))
     sw = sweep(cp, speeds, n_modes=settings["n_modes"], static_settings=static, progress=task.update)
     speed = sw.flutter.speed if sw.flutter is not None else float(sw.speeds[-1])

@@ -243,7 +243,9 @@ class AeroCoupling:
         return F, M
 
     def set_flow(self, flow: FlowCondition):
-        """Change the flow condition (speed, density) and rebuild the aerodynamic operator."""
+        """Change the flow condition (speed, density) and rebuild the aerodynamic operator; with the
+        unsteady states enabled, also their Exudyn state matrix (the states keep their values, so
+        a run can change the speed as it goes)."""
         flow.validate()
         self.flow = flow
         self._ss = None
@@ -256,6 +258,11 @@ class AeroCoupling:
                                               f"got {self.D_ss.shape}")
         if self.gust is not None:
             self._build_gust_operator()
+        if getattr(self, "ode1_node", None) is not None:
+            # the aerodynamic states keep their values (the VLM's reduced states keep their meaning
+            # across speeds: one basis per flow direction), their matrix follows the flow
+            for name, value in self._ode1_matrix_parameters().items():
+                self.model.mbs.SetObjectParameter(self.ode1_object, name, value)
         self.invalidate_caches()
 
     # ----------------------------------------------------------------- gusts
@@ -500,21 +507,22 @@ class AeroCoupling:
             x0 = -np.linalg.solve(self.ss.A, self.ss.B @ u0)
             self.ode1_node = mbs.AddNode(eii.NodeGenericODE1(referenceCoordinates=[0.0] * na,
                                                              initialCoordinates=list(x0), numberOfODE1Coordinates=na))
-            if na > PYTHON_STATE_MATRIX_ABOVE:
-                # Exudyn multiplies its systemMatrix densely in every ODE1 rhs, also once per state
-                # for the numerical Jacobian: for a VLM wake (hundreds of states, a sparse A) the
-                # sparse product in the rhs user function is cheaper
-                import scipy.sparse as sp
-                A_sparse = sp.csr_matrix(self.ss.A)
-                self.ode1_object = mbs.AddObject(eii.ObjectGenericODE1(
-                    nodeNumbers=[self.ode1_node], rhsVector=[0.0] * na,
-                    rhsUserFunction=lambda mbs_, t, item, x: A_sparse @ np.asarray(x) + self._ode1_rhs(t)))
-            else:
-                self.ode1_object = mbs.AddObject(eii.ObjectGenericODE1(
-                    nodeNumbers=[self.ode1_node], systemMatrix=self.ss.A, rhsVector=[0.0] * na,
-                    rhsUserFunction=lambda mbs_, t, item, x: self._ode1_rhs(t)))
+            self.ode1_object = mbs.AddObject(eii.ObjectGenericODE1(
+                nodeNumbers=[self.ode1_node], rhsVector=[0.0] * na, **self._ode1_matrix_parameters()))
         self._mode = "unsteady"
         self.model.assemble()
+
+    def _ode1_matrix_parameters(self):
+        """ObjectGenericODE1 parameters carrying A of the current flow: dx/dt = A x + B u."""
+        if self.ss.n_states > PYTHON_STATE_MATRIX_ABOVE:
+            # Exudyn multiplies its systemMatrix densely in every ODE1 rhs, also once per state
+            # for the numerical Jacobian: for a full VLM wake (hundreds of states, a sparse A) the
+            # sparse product in the rhs user function is cheaper
+            import scipy.sparse as sp
+            A_sparse = sp.csr_matrix(self.ss.A)
+            return dict(systemMatrix=np.zeros((0, 0)),
+                        rhsUserFunction=lambda mbs_, t, item, x: A_sparse @ np.asarray(x) + self._ode1_rhs(t))
+        return dict(systemMatrix=self.ss.A, rhsUserFunction=lambda mbs_, t, item, x: self._ode1_rhs(t))
 
     def strip_input_jacobians(self, free, state=None, h=1e-7):
         """T_q (2N, n) and T_v (2N, n) of the strip inputs with respect to the coordinates `free`

@@ -107,49 +107,50 @@ def vlm_operator(sections: SectionFrames, n_chordwise=4, spanwise_subdivisions=1
     e_c = lat.strip_e_chord_G.mean(axis=0)
     e_c /= np.linalg.norm(e_c)
     W_kin = lat.kinematics_to_normalwash()
-    units = {}     # flow direction -> (full, reduced or None, info) at unit speed and density
+    units = {}     # flow direction -> {"full", "gain", "reduced", "info"} at unit speed and density
 
     def unsteady_model(flow):
         return UnsteadyVLM(lat, _flow_velocity(flow, e_c), float(flow.density), wake=wake)
 
     def _unit(flow):
-        """The direction's models at V = 1 m/s, rho = 1 kg/m^3. The unsteady VLM scales exactly
-        (to round-off) with the flow: A and B with V, C and D with rho V, E with rho (the
-        lattice, the wake geometry and the influence coefficients depend on the direction only),
-        and so does its balanced reduction, whose states keep their meaning across speeds: a
-        sweep builds and balances once per direction."""
+        """The direction's model at V = 1 m/s, rho = 1 kg/m^3, its speed and density. The unsteady
+        VLM scales exactly (to round-off) with the flow: A and B with V, C and D with rho V, E with
+        rho (the lattice, the wake geometry and the influence coefficients depend on the direction
+        only), and so does its balanced reduction, whose states keep their meaning across speeds:
+        a sweep builds and balances once per direction."""
         v = _flow_velocity(flow, e_c)
         e_v = v / np.linalg.norm(v)
         direction = tuple(np.round(e_v, 12))
         if direction not in units:
             full = UnsteadyVLM(lat, e_v, 1.0, wake=wake).state_space("normalwash", "section")
-            reduced, info = None, None
-            if reduction_tolerance > 0 and full.n_states:
-                rom = reduce_operator(full.A, full.B, full.C, reduction_tolerance, method=reduction_method)
-                A, B, C, D = rom.matrices(full.B, full.D)
-                reduced = StateSpace(A, B, C, D, full.E, "normalwash", "section")
-                info = {"full_states": full.n_states, "states": rom.order, "method": rom.method,
-                        "tolerance": float(reduction_tolerance),
-                        "relative_error_bound": rom.relative_error_bound}
             if len(units) >= 4:
                 units.pop(next(iter(units)))
-            units[direction] = (full, reduced, info, full.steady_gain())
+            units[direction] = {"full": full, "gain": full.steady_gain(), "reduced": None, "info": None}
         return units[direction], float(np.linalg.norm(v)), float(flow.density)
 
     def normalwash_state_space(flow):
-        (full, reduced, info, _), V, rho = _unit(flow)
-        unit = full if reduced is None else reduced
-        provider.reduction = info
-        return StateSpace(V * unit.A, V * unit.B, rho * V * unit.C, rho * V * unit.D, rho * unit.E,
-                          "normalwash", "section")
+        unit, V, rho = _unit(flow)
+        full = unit["full"]
+        if reduction_tolerance > 0 and full.n_states and unit["reduced"] is None:
+            # built when the states are first needed (a trim asks only for steady gains)
+            rom = reduce_operator(full.A, full.B, full.C, reduction_tolerance, method=reduction_method)
+            A, B, C, D = rom.matrices(full.B, full.D)
+            unit["reduced"] = StateSpace(A, B, C, D, full.E, "normalwash", "section")
+            unit["info"] = {"full_states": full.n_states, "states": rom.order, "method": rom.method,
+                            "tolerance": float(reduction_tolerance),
+                            "relative_error_bound": rom.relative_error_bound}
+        ss = unit["reduced"] or full
+        provider.reduction = unit["info"]
+        return StateSpace(V * ss.A, V * ss.B, rho * V * ss.C, rho * V * ss.D, rho * ss.E, "normalwash", "section")
 
     def provider(flow):
         return normalwash_state_space(flow).with_input_map(W_kin, "kinematics")
 
     def steady_gain(flow):
-        """Steady gain D - C A^-1 B of provider(flow) (the full wake's: residualisation keeps it)."""
-        (*_, gain), V, rho = _unit(flow)
-        return rho * V * (gain @ W_kin)
+        """Steady gain D - C A^-1 B of provider(flow) (the full wake's: residualisation keeps it),
+        without building the reduction."""
+        unit, V, rho = _unit(flow)
+        return rho * V * (unit["gain"] @ W_kin)
 
     def gust_points():
         """(colloc_G (P,3), normals_G (P,3)) where normalwash_state_space's inputs act."""

@@ -27,6 +27,7 @@ from .errors import InputError
 from .physics.aero_coupling import AeroCoupling, FlowCondition
 from .physics.aero_models import (StripSettings, VLMSettings, make_operator, nonlinear_strip_model,
                                   nonlinear_vlm_model)
+from .physics.controls import ControlSurface, check_overlap, strip_gains
 from .physics.flight import FreeFlight, PointDrag, Propulsor, TrimSettings
 from .physics.geometry import ArcSegment, StraightSegment, discretise_axis
 from .physics.model import (MemberSpec, ModelSpec, PointForceSpec, PointMassSpec, PrescribedRootSpec,
@@ -84,14 +85,12 @@ class FlightCondition:
 
 @dataclass
 class FlightSpec:
-    """Free flight: gravity (m/s^2), speed_kind 'tas' or 'eas', flap_range [s0, s1] (m) or None,
-    flap_hinge_chord, vlm_airfoil_corrections, conditions (FlightCondition list), propulsors,
-    drag points, trim (TrimSettings)."""
+    """Free flight: gravity (m/s^2), speed_kind 'tas' or 'eas', vlm_airfoil_corrections,
+    conditions (FlightCondition list), propulsors, drag points, trim (TrimSettings: the control
+    surfaces' initial deflections and bounds under their names; the controls: Case.control_surfaces)."""
 
     gravity: float
     speed_kind: str
-    flap_range: Optional[tuple]
-    flap_hinge_chord: float
     vlm_airfoil_corrections: bool
     conditions: list
     propulsors: list
@@ -294,6 +293,7 @@ class Case:
         check_file_name(case.name, "case.name", "case name")
         case.check_elements()
         case.check_arc_lengths()
+        case.check_controls()
         if case.has_aero:
             check_strip_settings(case.aero_spec().strip)
         case.check_closed_form_references()
@@ -343,8 +343,8 @@ class Case:
                 for name, spec in ((m, self._member_spec(m, None, None)) for m in self.data["members"])}
 
     def check_arc_lengths(self):
-        """Every arc length given (root, point masses, loads, propulsors, drag points, flap range)
-        lies within its member; drag points at nodes; the flap range covers a strip."""
+        """Every arc length given (root, point masses, loads, propulsors, drag points) lies within
+        its member; drag points at nodes (control surfaces: check_controls)."""
         axes = self.member_axes()
 
         def within(member, s, where):
@@ -373,15 +373,6 @@ class Case:
             if abs(nearest - pd["s"]) > 1e-6 * max(s[-1], 1.0):
                 raise InputError(f"flight.drag_points[{i}].s", f"must be at a node of {pd['member']!r} (nearest "
                                  f"{nearest:.6g} m)")
-        if flight["flap_range"] is not None:
-            lo, hi = flight["flap_range"]
-            within(aero["member"], lo, "flight.flap_range")
-            within(aero["member"], hi, "flight.flap_range")
-            s_mid = 0.5 * (s[:-1] + s[1:])
-            if not np.any((s_mid >= lo) & (s_mid <= hi)):
-                nearest = s_mid[np.argmin(np.abs(s_mid - 0.5 * (lo + hi)))]
-                raise InputError("flight.flap_range", f"[{lo:g}, {hi:g}] m contains no strip centre of "
-                                 f"{aero['member']!r} (the nearest is at {nearest:.6g} m)")
 
     def vlm_panels(self, elements=None, n_chordwise=None, wake_length_chords=None):
         """(bound, wake, spanwise, chordwise wake) panel counts of the VLM of the aero member at
@@ -694,6 +685,8 @@ class Case:
                             initial={k: float(to_si[k](t[TRIM_FIELDS[k][0]])) for k in to_si},
                             bounds={k: tuple(float(to_si[k](x)) for x in t[TRIM_FIELDS[k][1]]) for k in to_si},
                             tolerance=t["tolerance"], static=replace(TrimSettings().static, n_steps=t["static_steps"]))
+        for c in self.control_surfaces():
+            trim.initial[c.name], trim.bounds[c.name] = c.deflection, c.bounds
         conditions = [FlightCondition(name=c["name"], speed=c["speed"], altitude=c["altitude"], density=c["density"],
                                       point_masses=dict(c["point_masses"] or {}),
                                       flight_path_deg=c["flight_path_deg"], mach=c["mach"]) for c in f["conditions"]]
@@ -702,8 +695,7 @@ class Case:
         drags = [PointDrag(d["member"], d["s"], d["area"], d["cd"], tuple(d["offset_S"]), d["share"])
                  for d in f["drag_points"]]
         return FlightSpec(gravity=f["gravity"], speed_kind=f["speed_kind"],
-                          flap_range=None if f["flap_range"] is None else tuple(f["flap_range"]),
-                          flap_hinge_chord=f["flap_hinge_chord"], vlm_airfoil_corrections=f["vlm_airfoil_corrections"],
+                          vlm_airfoil_corrections=f["vlm_airfoil_corrections"],
                           conditions=conditions, propulsors=props, drag_points=drags, trim=trim)
 
     def free_flight(self, condition, stiffness_factor=None, kind="strip"):
@@ -721,15 +713,12 @@ class Case:
         member = aero.member
         s = model.members[member].axis.s
         chord, ref = aero.distribution(s)
-        s_mid = 0.5 * (s[:-1] + s[1:])
-        mask = np.ones(s_mid.size, bool)
-        if flight.flap_range is not None:
-            lo, hi = flight.flap_range
-            mask = (s_mid >= lo) & (s_mid <= hi)
+        controls, gains = self.control_surfaces(), self.control_gains(model)
         if kind == "strip":
             with aero_input("strip"):
                 provider = make_operator(model, member, "strip", chord, ref,
                                          **strip_options(aero.strip, flight, condition).operator_options())
+            control_section_data(provider, controls, gains, aero.strip, flight, condition)
             compressible_at = None
             if aero.strip.compressibility == "prandtl_glauert":
                 mach = flight.mach(condition)
@@ -745,17 +734,118 @@ class Case:
                 with aero_input("strip"):
                     airfoil = make_operator(model, member, "strip", chord, ref, **strip_options(
                         aero.strip, flight, condition, compressible=False).operator_options())
+                control_section_data(airfoil, controls, gains, aero.strip, flight, condition, compressible=False)
             steady = nonlinear_vlm_model(model, member, chord, ref, n_chordwise=vlm.n_chordwise,
                                          mirror_plane=aero.mirror_plane, cd0=aero.strip.cd0,
-                                         flap_hinge_chord=flight.flap_hinge_chord, flap_strips=mask,
+                                         controls=[(c.hinge_chord, gains[c.name]) for c in controls],
                                          chord_spacing=vlm.chord_spacing, airfoil=airfoil,
                                          induced_drag=vlm.induced_drag, tip_inset=vlm.tip_inset,
                                          spanwise_subdivisions=vlm.spanwise_subdivisions)
         V, rho = flight.flow(condition)
         cp = AeroCoupling(model, member, FlowCondition(V, rho), provider, steady_model=steady,
                           chord=0.5 * (chord[:-1] + chord[1:]), reference_length=float(np.mean(chord)))
-        return FreeFlight(cp, flight.propulsors, flap_strips=mask, flight_path_deg=condition.flight_path_deg,
-                          gravity=flight.gravity, drags=flight.drag_points)
+        return FreeFlight(cp, flight.propulsors, flight_path_deg=condition.flight_path_deg,
+                          gravity=flight.gravity, drags=flight.drag_points, controls=gains)
+
+    # ------------------------------------------------------------------ control surfaces
+    def control_surfaces(self):
+        """ControlSurface list of the case: the [controls.<name>] tables in their order or, in a
+        free-flight case without them, the single [flight] flap as the control 'flap' (flap_range,
+        default the whole [aero] member; flap_hinge_chord; [flight.trim] flap_deg, flap_bounds_deg)."""
+        d = self.data
+        if d["controls"]:
+            return [ControlSurface(name, c["member"], tuple(c["s_range"]), c["kind"], c["hinge_chord"], c["gearing"],
+                                   c["antisymmetric"], c["effectiveness"], c["cm_per_rad"],
+                                   float(np.radians(c["deflection_deg"])),
+                                   tuple(float(np.radians(x)) for x in c["bounds_deg"])) for name, c in d["controls"].items()]
+        flight, aero = d.get("flight"), d.get("aero")
+        if not flight or not aero:
+            return []
+        t = flight["trim"]
+        s_range = (0.0, np.inf) if flight["flap_range"] is None else tuple(flight["flap_range"])
+        return [ControlSurface("flap", aero["member"], s_range, "flap", flight["flap_hinge_chord"],
+                               deflection=float(np.radians(t["flap_deg"])),
+                               bounds=tuple(float(np.radians(x)) for x in t["flap_bounds_deg"]))]
+
+    def _control_field(self, name):
+        """The case-file table of a control: controls.<name>, or [flight] for the single flap."""
+        return f"controls.{name}" if self.data["controls"] else "flight"
+
+    def lifting_members(self):
+        """Members carrying aerodynamic strips (the [aero] member)."""
+        return [self.data["aero"]["member"]] if self.has_aero else []
+
+    def _gains(self, axes):
+        """name -> (N,) strip gains of the controls on member axes (AxisDiscretisation per member):
+        strip centres at the element midpoints, the symmetry plane through the [root] point."""
+        root = axes[self.root_member]
+        y_plane = float(np.interp(self.data["root"]["s"], root.s, root.r_G[:, 1]))
+        gains = {}
+        for c in self.control_surfaces():
+            axis = axes[c.member]
+            gains[c.name] = strip_gains(c, 0.5 * (axis.s[:-1] + axis.s[1:]), 0.5 * (axis.r_G[:-1] + axis.r_G[1:]),
+                                        y_plane, self._control_field(c.name))
+        return gains
+
+    def control_gains(self, model):
+        """name -> (N,) surface deflection per unit control deflection of each strip of its member in
+        a built model (its mesh: refined models too), physics.controls.strip_gains."""
+        return self._gains({name: h.axis for name, h in model.members.items()})
+
+    def check_controls(self):
+        """Each control surface on a lifting member, its s_range within the member and covering a
+        strip centre, antisymmetric ones only on a full-span model (neither root.symmetric_half nor
+        aero.mirror_plane 'xz') with mirror-image strips, no strip carrying two controls."""
+        controls = self.control_surfaces()
+        if not controls:
+            return
+        if self.data["controls"] and not self.has_aero:
+            raise InputError("controls", "control surfaces need an [aero] table (the lifting member)")
+        axes = self.member_axes()
+        lifting = self.lifting_members()
+        root = self.data["root"]
+        half = root["type"] == "free_body" and bool(root.get("symmetric_half"))
+        mirrored = self.data["aero"]["mirror_plane"] == "xz"
+        for c in controls:
+            table = self._control_field(c.name)
+            where = f"{table}.s_range" if self.data["controls"] else "flight.flap_range"
+            if c.member not in lifting:
+                raise InputError(f"{table}.member", f"{c.member!r} is not a lifting member; lifting members: "
+                                 f"{', '.join(lifting)}")
+            s = axes[c.member].s
+            lo, hi = c.s_range
+            for value in (lo, hi):
+                if np.isfinite(value) and not value <= s[-1] * (1 + 1e-9):
+                    raise InputError(where, f"arc length {value:g} m is beyond the end of member {c.member!r} "
+                                     f"(length {s[-1]:g} m)")
+            s_mid = 0.5 * (s[:-1] + s[1:])
+            if not np.any((s_mid >= lo) & (s_mid <= hi)):
+                nearest = s_mid[np.argmin(np.abs(s_mid - 0.5 * (lo + hi)))]
+                raise InputError(where, f"[{lo:g}, {hi:g}] m contains no strip centre of {c.member!r} (the nearest "
+                                 f"is at {nearest:.6g} m)")
+            if c.antisymmetric and (half or mirrored):
+                raise InputError(f"{table}.antisymmetric", "a half model (" + ("root.symmetric_half" if half else
+                                 "aero.mirror_plane 'xz'") + ") has no antisymmetric motion: an antisymmetric control "
+                                 "needs a full-span model")
+        gains = self._gains(axes)
+        for member in {c.member for c in controls}:
+            check_overlap({c.name: gains[c.name] for c in controls if c.member == member}, "controls")
+
+
+def control_section_data(provider, controls, gains, strip, flight, condition, compressible=True):
+    """Put each control's own strip-theory flap derivatives (effectiveness, cm_per_rad; None keeps
+    the [aero.strip] values) on its strips of a strip provider of make_operator, with the
+    compressibility of strip_options."""
+    theory = provider.model
+    for c in controls:
+        if c.effectiveness is None and c.cm_per_rad is None:
+            continue
+        local = strip_options(replace(strip, flap_effectiveness=strip.flap_effectiveness if c.effectiveness is None
+                                      else c.effectiveness, flap_cm=strip.flap_cm if c.cm_per_rad is None
+                                      else c.cm_per_rad), flight, condition, compressible)
+        on = gains[c.name] != 0.0
+        theory.flap_effectiveness[on] = local.flap_effectiveness
+        theory.flap_cm[on] = local.flap_cm
 
 
 def section_polar(table):

@@ -98,8 +98,7 @@ def flight_point(case, condition, settings, stiffness_factor=None, kind="strip",
                           f"{mode.eigenvalue.real:.4f} {mode.eigenvalue.imag:+.4f}i")))
     return {"name": condition.name, "figures": names, "speed_tas": V, "density": rho, "mach": flight.mach(condition),
             "compressibility": case.aero_spec().strip.compressibility if kind == "strip" else "none",
-            "trim": {"alpha": trim.alpha, "thrust": trim.thrust, "flap": trim.flap,
-                     "alpha_deg": float(np.degrees(trim.alpha)), "flap_deg": float(np.degrees(trim.flap)),
+            "trim": {**trim_summary(trim),
                      "residual": trim.residual.tolist(), "iterations": trim.iterations, "weight": trim.weight,
                      "tip_deflection": trim.tip_deflection[member],
                      "tip_deflection_fraction": trim.tip_deflection[member] / span},
@@ -128,8 +127,20 @@ def guarded_point(case, condition, settings, warnings, stiffness_factor=None, ki
         return {"name": condition.name, "error": str(error), "phugoid": None, "short_period": None, "trim": None}
 
 
+def trim_summary(trim):
+    """The results entry of a TrimResult: alpha (rad), thrust (N), alpha_deg, controls_deg (every
+    control surface's deflection by name, deg), and flap / flap_deg for a control named 'flap'."""
+    out = {"alpha": trim.alpha, "thrust": trim.thrust, "alpha_deg": float(np.degrees(trim.alpha)),
+           "controls_deg": {name: float(np.degrees(v)) for name, v in trim.controls.items()}}
+    if "flap" in trim.controls:
+        out.update(flap=trim.flap, flap_deg=float(np.degrees(trim.flap)))
+    return out
+
+
 def _trim_values(point):
-    return {k: point["trim"][k] for k in ("alpha", "thrust", "flap")}
+    """Initial trim values (SI) of a point's trim_summary."""
+    t = point["trim"]
+    return {"alpha": t["alpha"], "thrust": t["thrust"], **{k: np.radians(v) for k, v in t["controls_deg"].items()}}
 
 
 def run(case, name, settings, progress=QUIET):

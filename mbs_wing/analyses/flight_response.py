@@ -14,7 +14,7 @@ from ..progress import QUIET
 from ..schema import REQUIRED, Field, Table
 from ..schema.fields import renamed
 from .base import AnalysisOutput, AnalysisType, FigureData, check_time_steps
-from .base import LIST, MODEL, OPEN, VALUE
+from .base import ANY_KEY, LIST, MODEL, OPEN, VALUE
 from .gust_response import (GUST, TURBULENCE_TYPES, check_gust, gust_field, peaks, rms, snapshot_figure,
                             tuned_family, turbulence_field)
 
@@ -37,8 +37,8 @@ def _schedule_table(what, amplitude, unit, former=None):
     ), renamed=former or {})
 
 
-CONTROL = _schedule_table("Control-surface (flap) deflection on the case's flap strips ([flight] flap_range), "
-                          "trailing edge down positive", "amplitude_deg", "deg",
+CONTROL = _schedule_table("Control-surface deflection (sign convention of [controls.<name>], trailing edge "
+                          "down positive)", "amplitude_deg", "deg",
                           {"amplitude": renamed("amplitude_deg", "degrees, as before")})
 THRUST = _schedule_table("Thrust per propulsor (scaled by each propulsor's share, as the trim thrust)", "amplitude", "N")
 
@@ -50,8 +50,10 @@ SCHEMA = Table("Nonlinear time response of the free-flying aircraft from trim (r
           "starts from the strip trim of the condition)", choices=("strip", "vlm"), unique=True),
     Field("condition", "string", REQUIRED, description="name of the [[flight.conditions]] entry flown"),
     Field("gust", "table", None, description="a gust ([analyses.<name>.gust], as for gust_response)", table=GUST),
-    Field("control", "table", None, description="a flap deflection history ([analyses.<name>.control])",
-          table=CONTROL),
+    Field("control", "table", None, description="a deflection history of the control named 'flap' "
+          "([analyses.<name>.control]; the flap of a case without [controls])", table=CONTROL),
+    Field("controls", "tables", {}, description="deflection histories by control name "
+          "([analyses.<name>.controls.<control>])", table=CONTROL),
     Field("thrust", "table", None, description="a thrust history ([analyses.<name>.thrust])", table=THRUST),
     Field("t_end", "number", 10.0, "s", "simulated time", gt=0),
     Field("step_size", "number", 0.02, "s", "time step (nonlinear and linear)", gt=0),
@@ -90,8 +92,17 @@ def _inputs(ff, settings, amplitude=None, H=None):
             field, x_start = gust_field(ff.coupling, gust, amplitude, H, direction=direction)
             described = {"type": gust["type"], "direction": gust["direction"], "amplitude": amplitude,
                          "gradient_length": H, "x_start": x_start}
-    return ResponseInputs(gust=field, n_chord=settings["n_chord"], flap=_schedule(settings["control"], "amplitude_deg", np.pi / 180),
+    return ResponseInputs(gust=field, n_chord=settings["n_chord"], controls={
+        name: _schedule(table, "amplitude_deg", np.pi / 180) for name, table in _control_tables(settings).items()},
                           thrust=_schedule(settings["thrust"])), described
+
+
+def _control_tables(settings):
+    """control name -> schedule table of the analysis' control inputs (`control`: the 'flap')."""
+    tables = dict(settings["controls"])
+    if settings["control"] is not None:
+        tables["flap"] = settings["control"]
+    return tables
 
 
 def _one_run(case, kind, settings, task, initial=None, amplitude=None, H=None, record=False):
@@ -103,7 +114,7 @@ def _one_run(case, kind, settings, task, initial=None, amplitude=None, H=None, r
         trim_settings.initial.update({k: float(v) for k, v in initial.items() if k in trim_settings.variables})
     trim = ff.trim(trim_settings)
     # the trim attitude fixes the gust direction; flight_response re-trims from the solution (one residual)
-    trim_settings.initial.update({"alpha": trim.alpha, "thrust": trim.thrust, "flap": trim.flap})
+    trim_settings.initial.update(trim.values())
     inputs, described = _inputs(ff, settings, amplitude, H)
     r = flight_response(ff, trim_settings, inputs, settings["t_end"], settings["step_size"],
                         relative_tolerance=settings["relative_tolerance"], progress=task.update,
@@ -116,11 +127,12 @@ def _one_run(case, kind, settings, task, initial=None, amplitude=None, H=None, r
 
 
 def run(case, name, settings, progress=QUIET):
-    """Result: <model> -> {trim: {alpha_deg, thrust_N, flap_deg}, nonlinear: {t, <output>...},
+    """Result: <model> -> {trim: {alpha_deg, thrust_N, controls_deg: {<control>: deg}, flap_deg
+    (with a control 'flap')}, nonlinear: {t, <output>...},
     linear: {the same}, static: {the outputs at trim}, peaks: {nonlinear, linear: {<output>:
     {max_abs_change, change_at_peak, time}}, relative_difference}, rms (turbulence),
     wall_time_per_simulated_second: {nonlinear, linear}, aero_states: {count, reduction},
-    inputs: {gust, control, thrust},
+    inputs: {gust, controls (by name), thrust},
     tuned (1-cos with tuned_gradient_lengths)}. Outputs: the wing's tip deflection (m, relative
     to the body) and twist (rad), root bending moment and torque (N m), root shear (N), and the
     body node's velocity x / z (m/s, G: x aft, z up), plunge (m), pitch (rad, nose up) and pitch
@@ -133,7 +145,7 @@ def run(case, name, settings, progress=QUIET):
         task = progress.task(f"{kind} flight response ({settings['condition']})", n_steps)
         initial = trims.get("strip") if kind == "vlm" else None
         r, described = _one_run(case, kind, settings, task, initial=initial, record=True)
-        trims[kind] = {"alpha": r.trim.alpha, "thrust": r.trim.thrust, "flap": r.trim.flap}
+        trims[kind] = r.trim.values()
         q = r.coordinates[:, r.node_indices]
         arrays[f"{kind}_t"] = r.t_nonlinear
         arrays[f"{kind}_node_displacement_G"] = q[:, :, :3]
@@ -142,15 +154,18 @@ def run(case, name, settings, progress=QUIET):
               "linear": peaks(r.linear, r.static, r.t_linear, OUTPUTS)}
         pk["relative_difference"] = {k: pk["nonlinear"][k]["max_abs_change"] / pk["linear"][k]["max_abs_change"] - 1.0
                                      if pk["linear"][k]["max_abs_change"] > 0 else None for k in OUTPUTS}
-        entry = {"trim": {"alpha_deg": float(np.rad2deg(r.trim.alpha)), "thrust_N": float(r.trim.thrust),
-                          "flap_deg": float(np.rad2deg(r.trim.flap))},
+        trim = {"alpha_deg": float(np.rad2deg(r.trim.alpha)), "thrust_N": float(r.trim.thrust),
+                "controls_deg": {k: float(np.rad2deg(v)) for k, v in r.trim.controls.items()}}
+        if "flap" in r.trim.controls:
+            trim["flap_deg"] = trim["controls_deg"]["flap"]
+        entry = {"trim": trim,
                  "nonlinear": {"t": r.t_nonlinear.tolist(), **{k: r.nonlinear[k].tolist() for k in OUTPUTS}},
                  "linear": {"t": r.t_linear.tolist(), **{k: r.linear[k].tolist() for k in OUTPUTS}},
                  "static": r.static, "peaks": pk,
                  "wall_time_per_simulated_second": {"nonlinear": r.wall_time_nonlinear / settings["t_end"],
                                                     "linear": r.wall_time_linear / settings["t_end"]},
                  "aero_states": r.aero_states,
-                 "inputs": {"gust": described, "control": settings["control"], "thrust": settings["thrust"]}}
+                 "inputs": {"gust": described, "controls": _control_tables(settings), "thrust": settings["thrust"]}}
         if gust is not None and gust["type"] in TURBULENCE_TYPES:
             entry["rms"] = {"nonlinear": rms(r.nonlinear, r.static, OUTPUTS), "linear": rms(r.linear, r.static, OUTPUTS)}
         title = f"{case.name}: {settings['condition']}, {_describe_inputs(settings)} ({kind})"
@@ -179,17 +194,18 @@ def _describe_inputs(settings):
             parts.append(f"{g['type'].replace('_', ' ')} sigma {g['intensity']:g} m/s")
         else:
             parts.append(f"1-cos gust H {g['gradient_length']:g} m, U {g['amplitude']:g} m/s")
-    for key, amplitude, unit in (("control", "amplitude_deg", "deg flap"), ("thrust", "amplitude", "N thrust")):
-        c = settings[key]
-        if c is not None:
-            parts.append(f"{c['shape'].replace('_', '-')} {c[amplitude]:g} {unit}")
+    inputs = [(c, "amplitude_deg", f"deg {name}") for name, c in _control_tables(settings).items()]
+    if settings["thrust"] is not None:
+        inputs.append((settings["thrust"], "amplitude", "N thrust"))
+    for c, amplitude, unit in inputs:
+        parts.append(f"{c['shape'].replace('_', '-')} {c[amplitude]:g} {unit}")
     return ", ".join(parts)
 
 
 def check(case, name, settings):
     """A free-body root with [flight] and [aero], the condition known, at least one input, the
-    gust's fields those of its type, control / thrust durations for doublet and 1-cos, a
-    control input only with the case's flap (trim variable or flap_range), the time steps within
+    gust's fields those of its type, control / thrust durations for doublet and 1-cos, control
+    inputs naming control surfaces of the case, the time steps within
     case.limits.max_time_steps."""
     where = f"analyses.{name}"
     if case.root_type != "free_body":
@@ -201,14 +217,23 @@ def check(case, name, settings):
     check_time_steps(case, settings, where)
     if settings["t_end"] / settings["step_size"] < 2:
         raise InputError(f"{where}.step_size", "needs at least two time steps")
-    if all(settings[k] is None for k in ("gust", "control", "thrust")):
-        raise InputError(where, "needs an input: a [gust], [control] or [thrust] table")
+    if all(settings[k] is None for k in ("gust", "control", "thrust")) and not settings["controls"]:
+        raise InputError(where, "needs an input: a [gust], [control], [controls.<name>] or [thrust] table")
     if settings["gust"] is not None:
         check_gust(settings["gust"], f"{where}.gust")
-    for key in ("control", "thrust"):
-        table = settings[key]
+    if settings["control"] is not None and "flap" in settings["controls"]:
+        raise InputError(f"{where}.control", "the history of the control 'flap' is also in controls.flap: give it once")
+    known = [c.name for c in case.control_surfaces()]
+    tables = [(f"controls.{k}", t) for k, t in settings["controls"].items()] + [("control", settings["control"]),
+                                                                                ("thrust", settings["thrust"])]
+    for key, table in tables:
         if table is not None and table["shape"] != "step" and table["duration"] is None:
             raise InputError(f"{where}.{key}.duration", f"required for shape {table['shape']!r}")
+    for key, control in [(f"controls.{k}", k) for k in settings["controls"]] + \
+            ([("control", "flap")] if settings["control"] is not None else []):
+        if control not in known:
+            raise InputError(f"{where}.{key}", f"{control!r} names no control surface; controls: "
+                             f"{', '.join(known) or 'none'}")
     if settings["thrust"] is not None and not flight.propulsors:
         raise InputError(f"{where}.thrust", "the case has no [[flight.propulsors]]")
 
@@ -217,7 +242,7 @@ def check(case, name, settings):
 #: the declared results (base.AnalysisType.outputs)
 _HISTORIES = {"t": LIST, **{k: LIST for k in OUTPUTS}}
 _PEAKS = {k: {"max_abs_change": VALUE, "change_at_peak": VALUE, "time": VALUE} for k in OUTPUTS}
-RESULTS = {MODEL: {"trim": {"alpha_deg": VALUE, "thrust_N": VALUE, "flap_deg": VALUE},
+RESULTS = {MODEL: {"trim": {"alpha_deg": VALUE, "thrust_N": VALUE, "flap_deg": VALUE, "controls_deg": {ANY_KEY: VALUE}},
                    "nonlinear": _HISTORIES, "linear": _HISTORIES, "static": {k: VALUE for k in OUTPUTS},
                    "peaks": {"nonlinear": _PEAKS, "linear": _PEAKS, "relative_difference": {k: VALUE for k in OUTPUTS}},
                    "rms": {"nonlinear": {k: VALUE for k in OUTPUTS}, "linear": {k: VALUE for k in OUTPUTS}},

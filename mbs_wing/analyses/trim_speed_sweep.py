@@ -16,7 +16,7 @@ from ..progress import QUIET
 from ..schema import Field, Table
 from .aero_fields import check_vlm_sizes
 from .base import AnalysisOutput, AnalysisType, FigureData, check_speed_range, speed_range
-from .base import LIST, MODEL, OPEN, VALUE
+from .base import ANY_KEY, LIST, MODEL, OPEN, VALUE
 
 SCHEMA = Table("Free-flight trim and tracked flexible-aircraft eigenvalues over airspeed at one condition.", (
     Field("models", "strings", ["strip"], description="aerodynamic models", choices=("strip", "vlm"), unique=True),
@@ -152,7 +152,7 @@ def sweep_point(case, condition, kind, initial, settings, stiffness_damping=0.0)
     shares = rigid_shares(ff, system, V)
     _, phugoid, short = ff.flight_modes(system, reference_length=ff.coupling.reference_length,
                                         max_frequency=settings["max_frequency"])
-    return {"trim": {"alpha": trim.alpha, "thrust": trim.thrust, "flap": trim.flap}, "root_aoa": aoa,
+    return {"trim": trim.values(), "root_aoa": aoa,
             "tip_deflection": trim.tip_deflection[ff.coupling.member], "lam": lam, "Q": Q, "shares": shares,
             "phugoid": None if phugoid is None else [phugoid.eigenvalue.real, phugoid.eigenvalue.imag],
             "short_period": None if short is None else [short.eigenvalue.real, short.eigenvalue.imag]}
@@ -253,7 +253,8 @@ def run(case, name, settings, progress=QUIET):
                         raise
                     p = sweep_point(case, c, kind, None, settings)   # retry from the case's initial values
                 seed = p["trim"]
-                note = f"{V:g} m/s: alpha {np.rad2deg(p['trim']['alpha']):.2f} deg, flap {np.rad2deg(p['trim']['flap']):.2f} deg"
+                note = f"{V:g} m/s: alpha {np.rad2deg(p['trim']['alpha']):.2f} deg" + "".join(
+                    f", {k} {np.rad2deg(v):.2f} deg" for k, v in p["trim"].items() if k not in ("alpha", "thrust"))
             except SolverError as error:
                 p = {"error": str(error)}
                 failures.append(f"{kind}, {V:g} m/s: {error}")
@@ -278,7 +279,8 @@ def run(case, name, settings, progress=QUIET):
         entry = {"speeds": speeds.tolist(),
                  "trim_alpha_deg": col(lambda p: float(np.rad2deg(p["trim"]["alpha"]))),
                  "trim_aoa_deg": col(lambda p: float(np.rad2deg(p["root_aoa"]))),
-                 "trim_elevon_deg": col(lambda p: float(np.rad2deg(p["trim"]["flap"]))),
+                 "trim_controls_deg": {c.name: col(lambda p, c=c: float(np.rad2deg(p["trim"][c.name])))
+                                       for c in case.control_surfaces()},
                  "trim_thrust_N": col(lambda p: float(p["trim"]["thrust"])),
                  "tip_deflection": col(lambda p: float(p["tip_deflection"])),
                  "eigenvalues": [_pairs(row) for row in tracked],
@@ -286,6 +288,8 @@ def run(case, name, settings, progress=QUIET):
                  "tracking_mac": [[None if np.isnan(m) else float(m) for m in row] for row in macs],
                  "phugoid": col(lambda p: p["phugoid"]), "short_period": col(lambda p: p["short_period"]),
                  "failed": [{"speed": float(V), "error": p["error"]} for V, p in zip(speeds, points) if "error" in p]}
+        if "flap" in entry["trim_controls_deg"]:
+            entry["trim_elevon_deg"] = entry["trim_controls_deg"]["flap"]
         cross = crossings(speeds, tracked)
         entry["flutter"] = None
         if cross:
@@ -322,7 +326,8 @@ def run(case, name, settings, progress=QUIET):
 
 #: the declared results (base.AnalysisType.outputs)
 RESULTS = {"condition": VALUE, MODEL: {
-    "speeds": LIST, "trim_alpha_deg": LIST, "trim_aoa_deg": LIST, "trim_elevon_deg": LIST, "trim_thrust_N": LIST,
+    "speeds": LIST, "trim_alpha_deg": LIST, "trim_aoa_deg": LIST, "trim_elevon_deg": LIST, "trim_controls_deg": {ANY_KEY: LIST},
+    "trim_thrust_N": LIST,
     "tip_deflection": LIST, "eigenvalues": LIST, "rigid_share": LIST, "tracking_mac": LIST, "phugoid": LIST,
     "short_period": LIST, "failed": [OPEN],
     "flutter": {"speed": VALUE, "frequency_rad_s": VALUE, "mode": VALUE, "rigid_share": VALUE, "kind": VALUE,

@@ -263,9 +263,14 @@ def _flight_exchange(case, name, settings, head, elements, n_modes, model_kind, 
     data.update(structure)
     data.update(aero)
     data.update(aero_model=kind, ref_speed=float(system.speed), flight_condition=cond.name, trim_alpha=trim.alpha,
-                trim_thrust=trim.thrust, trim_flap=trim.flap, rigid_body_modes=rigid,
+                trim_thrust=trim.thrust, rigid_body_modes=rigid,
                 phugoid_eigenvalue=phugoid.eigenvalue if phugoid else nan,
                 short_period_eigenvalue=short.eigenvalue if short else nan)
+    names = list(ff.control_gains)
+    data.update(control_names=names, trim_control_deflection=np.array([trim.controls[k] for k in names]),
+                control_strip_gain=np.array([ff.control_gains[k] for k in names]).reshape(-1, ff.coupling.n_strips))
+    if "flap" in trim.controls:
+        data.update(trim_flap=trim.flap)
     return data
 
 

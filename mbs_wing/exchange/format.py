@@ -148,7 +148,15 @@ VARIABLES = (
     V("flight_condition", (), "-", "flight condition ([[flight.conditions]] name)", "flight", "text"),
     V("trim_alpha", (), "rad", "trimmed angle of attack", "flight"),
     V("trim_thrust", (), "N", "trimmed thrust", "flight"),
-    V("trim_flap", (), "rad", "trimmed flap deflection", "flight"),
+    V("trim_flap", (), "rad", "trimmed deflection of the control named 'flap' (the single flap of a case without a "
+      "control list)", "flight"),
+    V("control_names", ("n_controls",), "-", "control surfaces ([controls.<name>]; 'flap': the single [flight] flap)",
+      "flight", "texts"),
+    V("control_strip_gain", ("n_controls", "n_strips"), "-", "surface deflection of each strip per unit control "
+      "deflection (trailing edge toward -z_S positive; an antisymmetric control: + on the right, y_G > 0 of the "
+      "symmetry plane, - on the left)", "flight"),
+    V("trim_control_deflection", ("n_controls",), "rad", "trimmed (or fixed) deflection of each control surface",
+      "flight"),
     V("phugoid_eigenvalue", (), "1/s", "identified phugoid eigenvalue (NaN: none identified)", "flight", "complex"),
     V("short_period_eigenvalue", (), "1/s", "identified short-period eigenvalue (NaN: none identified)", "flight",
       "complex"),

@@ -132,14 +132,15 @@ def nonlinear_strip_model(provider, compressible_at=None):
 
 
 def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSettings.n_chordwise, mirror_plane=None,
-                        cd0=0.0, flap_hinge_chord=None, flap_strips=None, chord_spacing=VLMSettings.chord_spacing,
+                        cd0=0.0, controls=(), chord_spacing=VLMSettings.chord_spacing,
                         airfoil=None, induced_drag=VLMSettings.induced_drag, tip_inset=VLMSettings.tip_inset,
                         spanwise_subdivisions=VLMSettings.spanwise_subdivisions):
     """Nonlinear steady VLM loads for AeroCoupling(steady_model=...): the lattice is rebuilt on
     the deformed member at every evaluation (node positions and section frames), the onset
     velocity at each collocation point is the air velocity minus the rigid motion of its strip
-    (v + omega x r), the flap is a control surface (hinge at flap_hinge_chord, strips where
-    flap_strips is true) deflected by the coupling's flap_deflection, and a profile drag cd0 acts
+    (v + omega x r), controls: (hinge chord fraction, gain (N,)) pairs of the control surfaces
+    (physics.controls), each run of strips with one gain a lattice control surface deflected by
+    the coupling's flap_deflection of its strips, and a profile drag cd0 acts
     along the in-plane flow of each strip. Loads are returned about the element midpoints.
     airfoil: optional strip-theory provider of make_operator (the [aero.strip] section data):
     its camber moment cm0 and its table flap derivatives are added per strip
@@ -157,14 +158,15 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
     n_nodes = len(model.members[member].nodes)
     chord = np.broadcast_to(np.asarray(chord, dtype=float), (n_nodes,)).copy()
     ref_fraction = np.broadcast_to(np.asarray(ref_fraction, dtype=float), (n_nodes,)).copy()
-    controls = ()
-    flap_strips = None if flap_strips is None else np.asarray(flap_strips, bool)
+    from .controls import strip_runs
     theory = None if airfoil is None else getattr(airfoil, "model", None)
     if airfoil is not None and theory is None:
         raise InputError("aero.strip", "VLM airfoil corrections need a strip-theory operator")
-    if theory is None and flap_hinge_chord is not None and flap_strips is not None and np.any(flap_strips):
-        idx = np.nonzero(flap_strips)[0]
-        controls = (ControlSurface("flap", float(flap_hinge_chord), (int(idx[0]), int(idx[-1]) + 1)),)
+    surfaces = []
+    if theory is None:
+        for hinge, gain in controls:
+            surfaces += [ControlSurface(f"control_{len(surfaces)}", float(hinge), run) for run in strip_runs(gain)]
+    surfaces = tuple(surfaces)
     chord_strip = 0.5 * (chord[:-1] + chord[1:])
 
     last = {}
@@ -175,7 +177,7 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
             lat = build_lattice_from_sections(model.node_positions(member), -C[:, :, 1], C[:, :, 2], chord,
                                               ref_fraction, n_chordwise, chord_spacing=chord_spacing,
                                               spanwise_subdivisions=spanwise_subdivisions,
-                                              mirror_plane=mirror_plane, control_surfaces=controls,
+                                              mirror_plane=mirror_plane, control_surfaces=surfaces,
                                               tip_inset=tip_inset)
             last["lattice"] = lat
         except AeroInputError:
@@ -186,7 +188,7 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
         j = lat.panel_strip
         V_air = coupling.flow.velocity_G
         onset = V_air[None, :] - frames.v_G[j] - np.cross(frames.omega_G[j], lat.colloc_G - frames.r_G[j])
-        deflections = {"flap": float(coupling.flap_deflection[flap_strips][0])} if controls else None
+        deflections = {c.name: float(coupling.flap_deflection[c.strips[0]]) for c in surfaces} or None
         res = solve_steady(lat, onset, coupling.flow.density, wake_direction=V_air / np.linalg.norm(V_air),
                            deflections=deflections)
         loads = res.strip_loads()

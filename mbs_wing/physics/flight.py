@@ -13,7 +13,7 @@ linearisation equals that of the moving aircraft in the usual body-fixed descrip
 Trim: the free body is held at its trim position by coordinate constraints on the body node
 (x, z and pitch; a symmetric half model has lateral translation, roll and yaw fixed already);
 the nonlinear static aeroelastic solution is found for the trim variables (angle of attack,
-thrust per propulsor, flap deflection) and the constraint reactions are the trim residual,
+thrust per propulsor, control-surface deflections by name) and the constraint reactions are the trim residual,
 driven to zero by Newton's method. The supports are then deactivated for the free-free
 linearisation.
 """
@@ -29,7 +29,8 @@ from .static import StaticSettings
 
 OVT = exu.OutputVariableType
 
-TRIM_VARIABLES = ("alpha", "thrust", "flap")
+#: finite-difference step (rad) of a control deflection in the trim Jacobian
+CONTROL_STEP = 1e-4
 
 
 @dataclass
@@ -62,7 +63,8 @@ class PointDrag:
 
 @dataclass
 class TrimSettings:
-    """variables: which of alpha (rad), thrust (N per propulsor), flap (rad) are solved for (the
+    """variables: which of alpha (rad), thrust (N per propulsor) and the control deflections (rad,
+    by control name; 'flap' the single flap of a case without a control list) are solved for (the
     others keep `initial`); bounds: name -> (low, high); tolerance: residual force relative to the
     weight; max_iterations: Newton iterations; steps: finite-difference steps per variable."""
 
@@ -78,19 +80,31 @@ class TrimSettings:
 
 @dataclass
 class TrimResult:
-    """Trimmed state: alpha (rad), thrust (N per propulsor), flap (rad), residual [Fx, Fz, My]
+    """Trimmed state: alpha (rad), thrust (N per propulsor), controls (name -> deflection, rad:
+    every control surface, trimmed or fixed), residual [Fx, Fz, My]
     (N, N, N m; reactions of the supports), iterations, weight (N), tip_deflection (m, along z_G,
     of each member's last node), state (SystemState of the trimmed, deformed aircraft at rest in
     the stream: the starting point of linearisation and free-flight runs)."""
 
     alpha: float
     thrust: float
-    flap: float
+    controls: dict
     residual: np.ndarray
     iterations: int
     weight: float
     tip_deflection: dict
     state: object = None
+
+    def values(self):
+        """The trim variables' values: {alpha, thrust, <control>: deflection} (SI): the initial
+        values of a neighbouring trim."""
+        return {"alpha": self.alpha, "thrust": self.thrust, **self.controls}
+
+    @property
+    def flap(self):
+        """Deflection (rad) of the control named 'flap' (the single flap of a case without a
+        control list); 0 without one."""
+        return float(self.controls.get("flap", 0.0))
 
 
 @dataclass
@@ -113,10 +127,13 @@ SHORT_PERIOD_PITCH = 0.01  # least pitch share of the kinetic energy of a short 
 
 class FreeFlight:
     """Trim and free-flight linearisation of an AeroCoupling whose model has a free body
-    (RigidBodySpec, symmetric_half for a half model). propulsors: list of Propulsor; flap_strips:
-    boolean mask (N,) of the strips carrying the flap; flight_path_deg: gamma; gravity (m/s^2)."""
+    (RigidBodySpec, symmetric_half for a half model). propulsors: list of Propulsor; controls:
+    name -> (N,) surface deflection per unit control deflection of each strip (physics.controls;
+    default: one control 'flap' on the strips of the boolean mask flap_strips (N,), default all);
+    flight_path_deg: gamma; gravity (m/s^2)."""
 
-    def __init__(self, coupling, propulsors=(), flap_strips=None, flight_path_deg=0.0, gravity=9.81, drags=()):
+    def __init__(self, coupling, propulsors=(), flap_strips=None, flight_path_deg=0.0, gravity=9.81, drags=(),
+                 controls=None):
         model = coupling.model
         if model.body_node is None:
             raise InputError("root.type", "free flight needs a free-floating body (root type 'free_body')")
@@ -126,8 +143,15 @@ class FreeFlight:
         self.model = model
         self.gravity = float(gravity)
         self.flight_path = np.deg2rad(flight_path_deg)
-        self.flap_strips = np.ones(coupling.n_strips, bool) if flap_strips is None else np.asarray(flap_strips, bool)
-        self.alpha, self.thrust, self.flap = 0.0, 0.0, 0.0
+        if controls is None:
+            mask = np.ones(coupling.n_strips, bool) if flap_strips is None else np.asarray(flap_strips, bool)
+            controls = {"flap": mask.astype(float)}
+        self.control_gains = {name: np.asarray(gain, float) for name, gain in controls.items()}
+        for name, gain in self.control_gains.items():
+            if gain.shape != (coupling.n_strips,):
+                raise InputError(f"controls.{name}", f"needs one gain per strip ({coupling.n_strips}), got {gain.shape}")
+        self.alpha, self.thrust = 0.0, 0.0
+        self.controls = {name: 0.0 for name in self.control_gains}
         mbs = model.mbs
         self.symmetric = model.spec.body.symmetric_half
         # gravity: dead mass-proportional loads on every body, direction set by the attitude
@@ -183,9 +207,11 @@ class FreeFlight:
         cp.add_point_drag(strip, frames.C_GS[strip].T @ (r_point - frames.r_G[strip]), pd.area * pd.cd * pd.share)
 
     # ------------------------------------------------------------------ trim variables
-    def set_state(self, alpha, thrust, flap):
-        """Apply the trim variables: flow direction, gravity direction, thrust, flap."""
-        self.alpha, self.thrust, self.flap = float(alpha), float(thrust), float(flap)
+    def set_state(self, alpha, thrust, controls=None):
+        """Apply the trim variables: flow direction, gravity direction, thrust, control deflections
+        (name -> rad; controls not given keep their present deflection)."""
+        self.alpha, self.thrust = float(alpha), float(thrust)
+        self.controls.update({name: float(value) for name, value in (controls or {}).items()})
         mbs = self.model.mbs
         theta = self.alpha + self.flight_path
         g = self.gravity * np.array([np.sin(theta), 0.0, -np.cos(theta)])
@@ -194,8 +220,13 @@ class FreeFlight:
         for load, d in zip(self.thrust_loads, self.thrust_directions):
             mbs.SetLoadParameter(load, "loadVector", list(self.thrust * d))
         cp = self.coupling
-        cp.flap_deflection = np.where(self.flap_strips, self.flap, 0.0)
+        cp.flap_deflection = self.strip_deflection(self.controls)
         cp.set_flow(replace(cp.flow, direction_G=(np.cos(self.alpha), 0.0, np.sin(self.alpha))))
+
+    def strip_deflection(self, controls):
+        """(N,) surface deflection (rad) of every strip for control deflections (name -> rad)."""
+        from .controls import strip_deflection
+        return strip_deflection(self.control_gains, controls)
 
     def set_thrust_schedule(self, schedule):
         """Thrust change history in the time domain: schedule(t) (N per propulsor, scaled by its
@@ -229,8 +260,8 @@ class FreeFlight:
 
     def residual(self, values, settings: TrimSettings):
         """Trim residual (3,) for trim variable values (dict), after a static solve."""
-        v = {"alpha": self.alpha, "thrust": self.thrust, "flap": self.flap, **values}
-        self.set_state(v["alpha"], v["thrust"], v["flap"])
+        v = {"alpha": self.alpha, "thrust": self.thrust, **self.controls, **values}
+        self.set_state(v["alpha"], v["thrust"], {name: v[name] for name in self.control_gains})
         try:
             static_aeroelastic(self.coupling, replace(settings.static))
         except SolverError:
@@ -246,20 +277,27 @@ class FreeFlight:
         if speed is not None:
             cp.set_flow(replace(cp.flow, speed=float(speed)))
         names = [n for n in settings.variables]
+        known = ("alpha", "thrust", *self.control_gains)
         for n in names:
-            if n not in TRIM_VARIABLES:
-                raise InputError("flight.trim.variables", f"unknown trim variable {n!r}; choose from {TRIM_VARIABLES}")
+            if n not in known:
+                raise InputError("flight.trim.variables", f"trim variable {n!r} names no control surface; choose from "
+                                 f"{', '.join(known)}")
         equations = len(names)
         if equations > 3:
             raise InputError("flight.trim.variables", "at most three trim variables (x force, z force, pitch moment)")
+        if sum(n in self.control_gains for n in names) > 1:
+            raise InputError("flight.trim.variables", "at most one control surface as a trim variable (it balances "
+                             "the pitch moment)")
         self.supports_active(True)
         x = np.array([settings.initial.get(n, 0.0) for n in names], float)
-        fixed = {n: settings.initial.get(n, 0.0) for n in TRIM_VARIABLES if n not in names}
+        fixed = {n: settings.initial.get(n, 0.0) for n in known if n not in names}
+        steps = {n: settings.steps.get(n, CONTROL_STEP) for n in names}
+        bounds = {n: settings.bounds.get(n, (-0.5, 0.5)) for n in names}
         scale = np.array([self.weight, self.weight, self.weight * 1.0])
         # which residual equations the variables balance: thrust -> x force, alpha -> z force,
-        # flap -> pitch moment; with fewer variables the first equations in this order
-        order = {"thrust": 0, "alpha": 1, "flap": 2}
-        rows = sorted(order[n] for n in names)
+        # a control -> pitch moment; with fewer variables the first equations in this order
+        order = {"thrust": 0, "alpha": 1}
+        rows = sorted(order.get(n, 2) for n in names)
 
         def F(xv):
             values = dict(fixed)
@@ -273,7 +311,7 @@ class FreeFlight:
             J = np.zeros((len(rows), len(names)))
             for j, n in enumerate(names):
                 dx = np.zeros_like(x)
-                dx[j] = settings.steps[n]
+                dx[j] = steps[n]
                 J[:, j] = (F(x + dx) - r) / dx[j]
             try:
                 step = np.linalg.lstsq(J, -r, rcond=None)[0]
@@ -282,7 +320,7 @@ class FreeFlight:
             lam = 1.0
             for _ in range(8):  # backtracking line search inside the bounds
                 trial = x + lam * step
-                inside = all(settings.bounds[n][0] <= trial[j] <= settings.bounds[n][1] for j, n in enumerate(names))
+                inside = all(bounds[n][0] <= trial[j] <= bounds[n][1] for j, n in enumerate(names))
                 if inside:
                     try:
                         r_trial = F(trial)
@@ -294,7 +332,7 @@ class FreeFlight:
                 lam *= 0.5
             else:
                 values = ", ".join(f"{n} = {v:.5g}" for n, v in zip(names, x))
-                raise SolverError(f"trim: no trim within the bounds {settings.bounds} (last iterate {values}, "
+                raise SolverError(f"trim: no trim within the bounds {bounds} (last iterate {values}, "
                                   f"residual {np.max(np.abs(r)):.3e} of the weight)", step=it,
                                   residual=float(np.max(np.abs(r))))
             x, r = trial, r_trial
@@ -306,7 +344,7 @@ class FreeFlight:
         values.update(dict(zip(names, x)))
         full = self.residual(values, settings)
         tips = {m: float(self.model.tip_displacement(m)[2]) for m in self.model.members}
-        return TrimResult(alpha=self.alpha, thrust=self.thrust, flap=self.flap, residual=full, iterations=it,
+        return TrimResult(alpha=self.alpha, thrust=self.thrust, controls=dict(self.controls), residual=full, iterations=it,
                           weight=self.weight, tip_deflection=tips, state=self.model.state())
 
     # ------------------------------------------------------------------ linearisation

@@ -233,13 +233,22 @@ def trapezoidal_descriptor(A, E, forcing, t, z0=None):
 @dataclass
 class ResponseInputs:
     """Inputs of a response run: gust (an aero.gust field, or None) sampled at n_chord chordwise
-    points per strip (strip theory), flap (InputSchedule, rad, on the flap strips) and thrust
+    points per strip (strip theory), controls (name -> InputSchedule, rad: control-surface
+    deflection histories by control name; flap: the same for the control named 'flap') and thrust
     (InputSchedule, N per propulsor) changes from the static / trim values."""
 
     gust: object = None
     n_chord: int = 4
     flap: object = None
     thrust: object = None
+    controls: dict = None
+
+    def control_schedules(self):
+        """name -> InputSchedule of every control-surface input."""
+        schedules = dict(self.controls or {})
+        if self.flap is not None:
+            schedules["flap"] = self.flap
+        return schedules
 
 
 @dataclass
@@ -249,7 +258,7 @@ class GustResponse:
     t_linear / linear the same for the linear system; wall times (s) of the integrations (the
     linear one including its input and output matrices, not the linearisation); system: the
     CoupledLinearSystem; B_w, B_wd: its gust input matrices (None without gust); B_u: name ->
-    (nz,) input vectors of the flap / thrust inputs; static: output values at the static state;
+    (nz,) input vectors of the control (by name) / thrust inputs; static: output values at the static state;
     coordinates: (k, n_ode2) ODE2 coordinates of the nonlinear run at t_nonlinear (with
     record_coordinates), else None; trim: the TrimResult of a free-flight run, else None;
     aero_states: {count, reduction} the aerodynamic states integrated and their balanced
@@ -312,14 +321,16 @@ def _respond(coupling, state, system, inputs: ResponseInputs, outputs, t_end, st
         w, w_t = inputs.gust.normalwash_history(t_lin, r_g, n_g, coupling.flow.velocity_G)
         f_all += w @ B_w.T + w_t @ B_wd.T
     B_u = {}
-    if inputs.flap is not None:
-        base, mask = coupling.flap_deflection.copy(), free_flight.flap_strips
+    schedules = inputs.control_schedules()
+    gains = _control_gains(free_flight, schedules)
+    base = coupling.flap_deflection.copy()
+    for name, schedule in schedules.items():
 
-        def set_flap(v):
-            coupling.flap_deflection = base + np.where(mask, v, 0.0)
+        def set_control(v, gain=gains[name]):
+            coupling.flap_deflection = base + gain * v
             coupling.invalidate_caches()
-        B_u["flap"] = input_vector(coupling, system, state, set_flap, 1e-4)
-        f_all += np.outer(inputs.flap(t_lin), B_u["flap"])
+        B_u[name] = input_vector(coupling, system, state, set_control, 1e-4)
+        f_all += np.outer(schedule(t_lin), B_u[name])
     if inputs.thrust is not None:
         ff = free_flight
         mbs = model.mbs
@@ -349,8 +360,9 @@ def _respond(coupling, state, system, inputs: ResponseInputs, outputs, t_end, st
                                    linear_solver="sparse" if many_states else "dense")
         model.set_state(state)
         rates = (None, coupling.aero_state_rates(0.0))   # consistent ODE1 start (zero at the static state)
-        if inputs.flap is not None:
-            coupling.set_flap_schedule(inputs.flap, free_flight.flap_strips)
+        if schedules:
+            # one per-strip history: the sum of the controls' gains x their deflections
+            coupling.set_flap_schedule(lambda t: sum(gains[k] * u(t) for k, u in schedules.items()))
         if inputs.thrust is not None:
             free_flight.set_thrust_schedule(inputs.thrust)
         t0 = time.perf_counter()
@@ -358,7 +370,7 @@ def _respond(coupling, state, system, inputs: ResponseInputs, outputs, t_end, st
             history = simulate(model, settings, outputs=outputs, progress=progress, initial_rates=rates,
                                record_coordinates=record_coordinates)
         finally:
-            if inputs.flap is not None:
+            if schedules:
                 coupling.set_flap_schedule(None)
             if inputs.thrust is not None:
                 free_flight.set_thrust_schedule(None)
@@ -368,6 +380,16 @@ def _respond(coupling, state, system, inputs: ResponseInputs, outputs, t_end, st
     return GustResponse(t_nl, nonlin, t_lin, linear, wall_nl, wall_lin, system, B_w, B_wd,
                         {k: float(y0[i]) for i, k in enumerate(names)}, q_hist, B_u, trim,
                         {"count": int(coupling.ss.n_states), "reduction": coupling.state_reduction})
+
+
+def _control_gains(free_flight, schedules):
+    """name -> (N,) strip gains of the controls with an input history (InputError naming one
+    that is no control of the aircraft)."""
+    known = free_flight.control_gains if free_flight is not None else {}
+    for name in schedules:
+        if name not in known:
+            raise InputError("control", f"{name!r} names no control surface; controls: {', '.join(known) or 'none'}")
+    return {name: known[name] for name in schedules}
 
 
 def gust_response(coupling, gust, t_end=4.0, step_size=2e-3, n_chord=4, outputs=None, relative_tolerance=1e-6,

@@ -21,7 +21,8 @@ from .loads import LOAD
 from .environment import ENVIRONMENT
 from .references import REFERENCE
 from .aero import AERO
-from .flight import FLIGHT, TRIM_FIELDS
+from .flight import FLIGHT, TRIM, TRIM_FIELDS
+from .controls import CONTROL
 
 
 def analysis_table(analysis_tables):
@@ -50,6 +51,7 @@ def top_level_fields(analysis_tables):
         Field("references", "array", [], description="[[references]] published results", table=REFERENCE),
         Field("aero", "table", None, description="aerodynamics ([aero], [aero.strip], [aero.vlm])", table=AERO),
         Field("flight", "table", None, description="free flight ([flight], [[flight.conditions]], ...)", table=FLIGHT),
+        Field("controls", "tables", {}, description="[controls.<name>] control surfaces", table=CONTROL),
     )
     return {f.name: f for f in fields}
 
@@ -191,7 +193,7 @@ def _check_unique_names(data):
         variables = trim["variables"]
         if len(set(variables)) != len(variables):
             raise InputError("flight.trim.variables", f"each trim variable at most once, got {variables}")
-        for v in variables:
+        for v in (v for v in variables if v in TRIM_FIELDS and (v != "flap" or not data["controls"])):
             initial, bounds = TRIM_FIELDS[v]
             low, high = trim[bounds]
             if not low <= trim[initial] <= high:
@@ -200,6 +202,40 @@ def _check_unique_names(data):
         if np.any(data["environment"]["gravity_G"]):
             raise InputError("environment.gravity_G", "free flight takes gravity from [flight] gravity (its direction "
                              "follows the trim attitude); leave [environment] gravity_G zero in a case with [flight]")
+
+
+def _check_controls(data):
+    """[controls.<name>] on known members, each initial deflection within its bounds; the trim
+    variables name 'alpha', 'thrust' or a control ('flap': the [flight] flap of a case without
+    [controls]); [controls] and the single [flight] flap fields not both."""
+    controls, members = data["controls"], data["members"]
+    for name, c in controls.items():
+        if c["member"] not in members:
+            raise InputError(f"controls.{name}.member", f"unknown member {c['member']!r}; members: {', '.join(members)}")
+        low, high = c["bounds_deg"]
+        if not low <= c["deflection_deg"] <= high:
+            raise InputError(f"controls.{name}.deflection_deg", f"initial value {c['deflection_deg']:g} lies outside "
+                             f"controls.{name}.bounds_deg [{low:g}, {high:g}]")
+    flight = data.get("flight")
+    if not flight:
+        return
+    trim = flight["trim"]
+    if controls:
+        if flight["flap_range"] is not None:
+            raise InputError("flight.flap_range", "give the flap as a [controls.<name>] table (member, s_range) in a "
+                             "case with [controls]")
+        for key in ("flap_deg", "flap_bounds_deg"):
+            default = next(f.default for f in TRIM.fields if f.name == key)
+            if trim[key] != default:
+                raise InputError(f"flight.trim.{key}", "with [controls], give the initial deflection and bounds as "
+                                 "controls.<name>.deflection_deg / bounds_deg")
+        known = ("alpha", "thrust", *controls)
+    else:
+        known = ("alpha", "thrust", "flap")
+    for v in trim["variables"]:
+        if v not in known:
+            raise InputError("flight.trim.variables", f"trim variable {v!r} names no control surface; choose from "
+                             f"{', '.join(known)}{'' if controls else ' (or define [controls.<name>])'}")
 
 
 def validate_document(raw, analysis_tables, where=""):
@@ -220,6 +256,7 @@ def validate_document(raw, analysis_tables, where=""):
         check_file_name(name, f"analyses.{name}", "analysis name")
     _check_unique_names(data)
     _check_references(data)
+    _check_controls(data)
     return data
 
 

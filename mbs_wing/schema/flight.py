@@ -40,11 +40,12 @@ CONDITION = Table("One flight condition.", (
 ))
 
 TRIM = Table("Trim settings.", (
-    Field("variables", "strings", ["alpha", "thrust", "flap"], description="trim unknowns",
-          choices=("alpha", "thrust", "flap")),
+    Field("variables", "strings", ["alpha", "thrust", "flap"], description="trim unknowns: 'alpha', 'thrust' and "
+          "control names ([controls.<name>]; without [controls], 'flap' is the flap of `flap_range`)"),
     Field("alpha_deg", "number", float(np.degrees(0.05)), "deg", "initial (or fixed) angle of attack (default: 0.05 rad)"),
     Field("thrust", "number", 0.0, "N", "initial (or fixed) thrust per propulsor"),
-    Field("flap_deg", "number", 0.0, "deg", "initial (or fixed) flap deflection, trailing edge down positive"),
+    Field("flap_deg", "number", 0.0, "deg", "initial (or fixed) flap deflection, trailing edge down positive "
+          "(the flap of `flap_range`; with [controls]: `deflection_deg` of the control)"),
     Field("alpha_bounds_deg", "vector2", [float(np.degrees(-0.3)), float(np.degrees(0.3))], "deg", "[low, high] "
           "(default: +-0.3 rad)", increasing=True),
     Field("thrust_bounds", "vector2", [-1.0e5, 1.0e5], "N", "[low, high]", increasing=True),
@@ -63,7 +64,8 @@ FLIGHT = Table("Free flight: gravity, conditions, propulsors, flap, trim.", (
     Field("gravity", "number", 9.81, "m/s^2", "gravitational acceleration (its direction follows the attitude)", gt=0),
     Field("speed_kind", "string", "tas", description="'tas' or 'eas'", choices=("tas", "eas")),
     Field("flap_range", "vector2", None, "m", "[s_start, s_end] arc-length range of the strips with the flap "
-          "(default: the whole member)", ge=0, increasing=True),
+          "(default: the whole member): a case without [controls] has this one control, named 'flap'; with "
+          "[controls] give it there", ge=0, increasing=True),
     Field("flap_hinge_chord", "number", 0.75, "-", "flap hinge, chord fraction aft of the leading edge (VLM)", gt=0, lt=1),
     Field("vlm_airfoil_corrections", "bool", False, description="VLM free flight: add the [aero.strip] camber "
           "moment cm0 and the table flap derivatives (flap_effectiveness, flap_cm) as section loads, the flap "

@@ -141,7 +141,8 @@ def test_flight_response_analysis_keys_and_figures(case, tmp_path):
         assert {"t", "tip_deflection", "tip_twist", "root_bending_moment", "root_torque", "root_shear",
                 "body_velocity_x", "body_velocity_z", "body_plunge", "body_pitch", "body_pitch_rate"} == set(res[kind])
         assert len(res[kind]["t"]) == 51
-    assert set(res["trim"]) == {"alpha_deg", "thrust_N", "flap_deg"}
+    assert set(res["trim"]) == {"alpha_deg", "thrust_N", "flap_deg", "controls_deg"}
+    assert res["trim"]["controls_deg"] == {"flap": res["trim"]["flap_deg"]}
     assert res["inputs"]["gust"]["amplitude"] == 0.01
     assert set(res["wall_time_per_simulated_second"]) == {"nonlinear", "linear"}
     npz = np.load(tmp_path / "flying_wing_gust_empty.npz")

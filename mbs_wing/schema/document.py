@@ -226,7 +226,7 @@ def _check_controls(data):
                              "case with [controls]")
         for key in ("flap_deg", "flap_bounds_deg"):
             default = next(f.default for f in TRIM.fields if f.name == key)
-            if trim[key] != default:
+            if not np.array_equal(trim[key], default):
                 raise InputError(f"flight.trim.{key}", "with [controls], give the initial deflection and bounds as "
                                  "controls.<name>.deflection_deg / bounds_deg")
         known = ("alpha", "thrust", *controls)

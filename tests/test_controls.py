@@ -1,0 +1,233 @@
+"""Control surfaces as a list ([controls.<name>]): per-strip deflection maps against an independent
+computation, trim by control name equal to the single [flight] flap, an antisymmetric aileron on a
+full-span clamped wing (antisymmetric lift, roll moment of independent strip theory), and the bad
+inputs refused before anything is computed."""
+import copy
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mbs_wing.errors import InputError
+from mbs_wing.pipeline import validate_case
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def raw(path):
+    with open(path, "rb") as fh:
+        return tomllib.load(fh)
+
+
+SMALL = raw(ROOT / "tests" / "data" / "small_flying_wing.toml")
+
+HALF_SPAN, N_HALF, CHORD, REF, SLOPE, TAU = 8.0, 8, 1.0, 0.4, 2 * np.pi, 0.5
+
+
+def full_span_wing(controls=None, root_type="clamped"):
+    """A straight full-span wing, one member from tip (y_G = -8 m) to tip (+8 m), 16 equal elements,
+    clamped at mid-span ([root] s = half span), strip theory with flap_effectiveness TAU."""
+    d = {"case": {"name": "full_span_wing"},
+         "sections": {"w": {"GJ": 1e5, "EI_flat": 1e5, "EI_chord": 1e7, "mass_per_length": 1.0, "inertia_x": 0.02,
+                            "inertia_flat": 0.005, "inertia_chord": 0.015}},
+         "members": {"wing": {"start_G": [0.0, -HALF_SPAN, 0.0], "chord_direction_G": [1.0, 0.0, 0.0],
+                              "segments": [{"type": "straight", "length": 2 * HALF_SPAN, "direction_G": [0.0, 1.0, 0.0],
+                                            "elements": 2 * N_HALF, "section": "w"}]}},
+         "root": {"type": root_type, "member": "wing", "s": HALF_SPAN},
+         "aero": {"member": "wing", "chord": CHORD, "reference_axis_chord": REF, "density": 1.2,
+                  "strip": {"unsteady": "quasi_steady", "lift_slope": SLOPE, "flap_effectiveness": TAU}},
+         "analyses": {"modes": {"type": "modes", "n_modes": 4}},
+         "controls": controls if controls is not None else {
+             "aileron": {"member": "wing", "s_range": [13.0, 16.0], "kind": "aileron", "antisymmetric": True},
+             "flap": {"member": "wing", "s_range": [9.0, 12.0], "gearing": 0.5}}}
+    return d
+
+
+def test_strip_deflection_maps_from_the_list_equal_an_independent_computation():
+    """Each strip's surface deflection = sum of gearing x deflection of the controls covering it,
+    the aileron +delta on the right (y > 0) and -delta at the mirror-image strips on the left: strip
+    centres listed here by hand (1 m elements from y = -8 m), no code of the package."""
+    from mbs_wing.physics.controls import strip_deflection
+    from mbs_wing.physics.model import build_model
+    case = validate_case(full_span_wing())
+    model = build_model(case.model_spec())
+    values = {"aileron": 0.1, "flap": -0.04}
+    got = strip_deflection(case.control_gains(model), values)
+    s_mid = np.arange(16) + 0.5                    # strip centres along the member
+    y_mid = s_mid - HALF_SPAN
+    expected = np.zeros(16)
+    for i, (s, y) in enumerate(zip(s_mid, y_mid)):
+        if 13.0 <= s <= 16.0:                       # right aileron
+            expected[i] += 0.1
+        if 13.0 <= 2 * HALF_SPAN - s <= 16.0:       # its mirror image: left aileron, opposite
+            expected[i] -= 0.1
+        if 9.0 <= s <= 12.0:                        # flap, gearing 0.5, right side only
+            expected[i] += 0.5 * -0.04
+    np.testing.assert_array_equal(got, expected)
+
+
+def test_antisymmetric_aileron_on_a_full_span_clamped_wing_rolls_left_by_strip_theory():
+    """Aileron +2 deg at zero incidence on the undeformed full-span wing: the nonlinear steady strip
+    loads are antisymmetric (lift of strip i = - lift of its mirror strip) and the rolling moment
+    about the clamp is the independent strip-theory sum  M_x = sum_i y_i q c w a tau delta_i
+    (a positive moment about +x_G = a roll to the left about the forward body axis). Measured
+    agreement: round-off (~1e-15 relative); tolerance 1e-10."""
+    from mbs_wing.physics.aero_coupling import AeroCoupling, FlowCondition
+    from mbs_wing.physics.aero_models import make_operator, nonlinear_strip_model
+    from mbs_wing.physics.controls import strip_deflection
+    from mbs_wing.physics.model import build_model
+    case = validate_case(full_span_wing())
+    aero = case.aero_spec()
+    model = build_model(case.model_spec())
+    chord, ref = aero.distribution(model.members["wing"].axis.s)
+    provider = make_operator(model, "wing", "strip", chord, ref, **aero.strip.operator_options())
+    V, rho, delta = 20.0, 1.2, np.radians(2.0)
+    cp = AeroCoupling(model, "wing", FlowCondition(V, rho, direction_G=(1.0, 0.0, 0.0)), provider,
+                      steady_model=nonlinear_strip_model(provider), chord=CHORD)
+    cp.flap_deflection = strip_deflection(case.control_gains(model), {"aileron": delta})
+    F, M = cp.loads_G()
+    lift = F[:, 2]
+    np.testing.assert_allclose(lift, -lift[::-1], rtol=0, atol=1e-12 * np.abs(lift).max())
+    assert np.abs(lift).max() > 0
+    # independent strip theory: 1 m strips at y = -7.5 ... 7.5 m, the aileron on |y| in [5, 8] m
+    y = np.arange(16) + 0.5 - HALF_SPAN
+    d = np.where(y >= 5.0, delta, 0.0) - np.where(y <= -5.0, delta, 0.0)
+    q = 0.5 * rho * V ** 2
+    roll_expected = np.sum(y * q * CHORD * 1.0 * SLOPE * TAU * d)
+    r = 0.5 * (model.node_positions("wing")[:-1] + model.node_positions("wing")[1:])
+    roll = np.sum(np.cross(r - np.array([0.0, 0.0, 0.0]), F)[:, 0] + M[:, 0])
+    assert roll_expected > 0          # right aileron down: right lift up, a roll to the left
+    assert roll == pytest.approx(roll_expected, rel=1e-10)
+
+
+def _with_controls(base, controls, variables=None, drop_flap=True):
+    d = copy.deepcopy(base)
+    if drop_flap:
+        d["flight"].pop("flap_range", None)
+    d["controls"] = controls
+    if variables is not None:
+        d["flight"]["trim"]["variables"] = variables
+    return d
+
+
+def test_trim_with_a_named_control_equals_the_single_flap():
+    """The small flying wing's whole-span flap given as [controls.elevon] (trim variable 'elevon')
+    trims to the same alpha, thrust and deflection as the single [flight] flap: the same strips,
+    the same loads (measured: identical to the last digit; tolerance 1e-12)."""
+    case = validate_case(SMALL)
+    flight = case.flight_spec()
+    legacy = case.free_flight(flight.conditions[0]).trim(flight.trim)
+    named = validate_case(_with_controls(SMALL, {"elevon": {"member": "wing", "s_range": [0.0, 10.0],
+                                                            "kind": "elevon"}}, ["alpha", "thrust", "elevon"]))
+    nflight = named.flight_spec()
+    trim = named.free_flight(nflight.conditions[0]).trim(nflight.trim)
+    assert set(trim.controls) == {"elevon"} and set(legacy.controls) == {"flap"}
+    assert trim.alpha == pytest.approx(legacy.alpha, rel=1e-12)
+    assert trim.thrust == pytest.approx(legacy.thrust, rel=1e-12)
+    assert trim.controls["elevon"] == pytest.approx(legacy.flap, rel=1e-12)
+
+
+@pytest.mark.parametrize("bundled", ["bwb", "flying_wing"])
+def test_bundled_trim_unchanged_when_the_flap_becomes_a_named_control(bundled):
+    """BWB (elevon on the inner 3/4 of the wing: flap_range) and Helios flying wing (whole-span
+    flap): the [flight] flap rewritten as [controls.elevon] with its range, hinge and trim values
+    gives the strip trim of the first condition to round-off (tolerance 1e-10 relative)."""
+    base = raw(ROOT / "cases" / f"{bundled}.toml")
+    case = validate_case(base)
+    flight = case.flight_spec()
+    legacy = case.free_flight(flight.conditions[0]).trim(flight.trim)
+    f, t = base["flight"], base["flight"]["trim"]
+    length = case.member_length(base["aero"]["member"])
+    control = {"member": base["aero"]["member"], "s_range": f.get("flap_range", [0.0, length]), "kind": "elevon",
+               "hinge_chord": f.get("flap_hinge_chord", 0.75)}
+    if "flap_deg" in t:
+        control["deflection_deg"] = t["flap_deg"]
+    if "flap_bounds_deg" in t:
+        control["bounds_deg"] = t["flap_bounds_deg"]
+    d = _with_controls(base, {"elevon": control}, [("elevon" if v == "flap" else v) for v in t["variables"]])
+    d["flight"]["trim"].pop("flap_deg", None)
+    d["flight"]["trim"].pop("flap_bounds_deg", None)
+    d["flight"].pop("flap_hinge_chord", None)
+    for analysis in d["analyses"].values():
+        if "control" in analysis:
+            analysis["controls"] = {"elevon": analysis.pop("control")}
+    named = validate_case(d)
+    nflight = named.flight_spec()
+    trim = named.free_flight(nflight.conditions[0]).trim(nflight.trim)
+    assert trim.alpha == pytest.approx(legacy.alpha, rel=1e-10)
+    assert trim.thrust == pytest.approx(legacy.thrust, rel=1e-10)
+    assert trim.controls["elevon"] == pytest.approx(legacy.flap, rel=1e-10)
+
+
+# ---------------------------------------------------------------------------------- bad input
+def _error(d):
+    with pytest.raises(InputError) as info:
+        validate_case(d)
+    return info.value
+
+
+@pytest.mark.parametrize("controls, field, words", [
+    ({"aileron": {"member": "wing", "s_range": [13.0, 17.0], "antisymmetric": True}}, "controls.aileron.s_range",
+     "beyond the end"),
+    ({"aileron": {"member": "wing", "s_range": [13.1, 13.2]}}, "controls.aileron.s_range", "no strip centre"),
+    ({"a": {"member": "wing", "s_range": [10.0, 14.0]}, "b": {"member": "wing", "s_range": [13.0, 16.0]}},
+     "controls.b.s_range", "overlaps control 'a'"),
+    ({"a": {"member": "wing", "s_range": [14.0, 16.0], "antisymmetric": True},
+      "b": {"member": "wing", "s_range": [0.0, 1.0]}}, "controls.b.s_range", "overlaps control 'a'"),
+    ({"a": {"member": "nowhere", "s_range": [1.0, 2.0]}}, "controls.a.member", "unknown member"),
+    ({"a": {"member": "wing", "s_range": [1.0, 2.0], "gearing": 0.0}}, "controls.a.gearing", "non-zero"),
+    ({"a": {"member": "wing", "s_range": [1.0, 2.0], "kind": "spoon"}}, "controls.a.kind", "spoon"),
+])
+def test_bad_control_surfaces_are_refused_naming_the_field(controls, field, words):
+    error = _error(full_span_wing(controls))
+    assert error.field == field and words in str(error), str(error)
+    assert "\n" not in str(error)
+
+
+def test_antisymmetric_control_on_a_half_model_is_refused():
+    aileron = {"aileron": {"member": "wing", "s_range": [8.0, 10.0], "antisymmetric": True}}
+    error = _error(_with_controls(SMALL, aileron, ["alpha", "thrust"]))        # root.symmetric_half
+    assert error.field == "controls.aileron.antisymmetric" and "root.symmetric_half" in str(error)
+    d = _with_controls(SMALL, aileron, ["alpha", "thrust"])
+    d["root"]["symmetric_half"] = False
+    d["aero"]["mirror_plane"] = "xz"
+    error = _error(d)
+    assert error.field == "controls.aileron.antisymmetric" and "mirror_plane" in str(error)
+
+
+def test_antisymmetric_control_needs_mirror_image_strips():
+    """On a half-span member (nothing across the symmetry plane) an antisymmetric control has no
+    left surface."""
+    d = copy.deepcopy(full_span_wing({"aileron": {"member": "wing", "s_range": [13.0, 16.0], "antisymmetric": True}}))
+    d["root"]["s"] = 0.0           # the symmetry plane through the member's start: no strips beyond it
+    error = _error(d)
+    assert error.field == "controls.aileron.antisymmetric" and "mirror-image" in str(error)
+
+
+@pytest.mark.parametrize("variables, field, words", [
+    (["alpha", "thrust", "flap"], "flight.trim.variables", "'flap' names no control surface"),
+    (["alpha", "rudder"], "flight.trim.variables", "'rudder' names no control surface"),
+])
+def test_trim_variable_naming_no_control_is_refused(variables, field, words):
+    d = _with_controls(SMALL, {"elevator": {"member": "wing", "s_range": [0.0, 10.0], "kind": "elevator"}}, variables)
+    error = _error(d)
+    assert error.field == field and words in str(error)
+
+
+def test_the_single_flap_fields_and_a_control_list_are_not_mixed():
+    d = _with_controls(SMALL, {"elevator": {"member": "wing", "s_range": [0.0, 10.0]}}, ["alpha", "thrust", "elevator"],
+                       drop_flap=False)
+    d["flight"]["flap_range"] = [0.0, 5.0]
+    assert _error(d).field == "flight.flap_range"
+    d["flight"].pop("flap_range")
+    d["flight"]["trim"]["flap_deg"] = 3.0
+    assert _error(d).field == "flight.trim.flap_deg"
+
+
+def test_control_history_naming_no_control_is_refused():
+    d = copy.deepcopy(SMALL)
+    d["analyses"] = {"step": {"type": "flight_response", "condition": "empty",
+                              "controls": {"aileron": {"shape": "step", "amplitude_deg": 1.0}}}}
+    error = _error(d)
+    assert error.field == "analyses.step.controls.aileron" and "names no control surface" in str(error)

@@ -231,3 +231,53 @@ def test_control_history_naming_no_control_is_refused():
                               "controls": {"aileron": {"shape": "step", "amplitude_deg": 1.0}}}}
     error = _error(d)
     assert error.field == "analyses.step.controls.aileron" and "names no control surface" in str(error)
+
+
+# ---------------------------------------------------------------------------------- aileron step
+def _free_full_span_wing():
+    """The full-span wing as a free-flying stiff aircraft at 40 m/s: body node at mid-span (the
+    reference axis at the aerodynamic centre), a symmetric elevator on the middle 4 m trimming
+    cm0, the aileron on |y| in [5, 8] m."""
+    d = full_span_wing({"aileron": {"member": "wing", "s_range": [13.0, 16.0], "kind": "aileron", "antisymmetric": True},
+                        "elevator": {"member": "wing", "s_range": [6.0, 10.0], "kind": "elevator", "cm_per_rad": -1.0}})
+    d["sections"]["w"].update(GJ=1e8, EI_flat=1e8, EI_chord=1e10, mass_per_length=10.0, inertia_x=0.2,
+                              inertia_flat=0.05, inertia_chord=0.15)
+    d["root"] = {"type": "free_body", "member": "wing", "s": HALF_SPAN, "mass": 20.0, "cg_G": [0.0, 0.0, 0.0],
+                 "inertia_G": [[5.0, 0, 0], [0, 5.0, 0], [0, 0, 5.0]]}
+    d["aero"].update(reference_axis_chord=0.25)
+    d["aero"]["strip"]["cm0"] = 0.01
+    d["flight"] = {"conditions": [{"name": "cruise", "speed": 40.0, "density": 1.2}],
+                   "propulsors": [{"member": "wing", "s": HALF_SPAN}],
+                   "trim": {"variables": ["alpha", "thrust", "elevator"], "thrust": 10.0}}
+    return validate_case(d)
+
+
+def test_aileron_step_roll_rate_matches_the_strip_theory_roll_damping():
+    """Aileron step +1 deg of the free full-span wing (linear free-free system about trim): the roll
+    rate about +x_G settles (roll subsidence, tau = I_xx / -L_p = 0.07 s) at the closed form of the
+    same strip model, p = -L_delta delta / L_p = V tau delta sum(y_i s_i) / sum(y_i^2) with s_i = +-1
+    on the right / left aileron strips (quasi-steady strips: the roll rate p changes the incidence
+    of strip i by p y_i / V). Positive: right aileron down rolls left (about the forward axis).
+    Measured at 0.6 s: 0.02 % (the adverse-yaw coupling of the lift, ~ CL^2); tolerance 0.5 %
+    (the acceptance: 2 %)."""
+    import exudyn as exu
+    from dataclasses import replace
+    from mbs_wing.physics.inputs import InputSchedule
+    from mbs_wing.physics.response import ResponseInputs, flight_response
+    case = _free_full_span_wing()
+    flight = case.flight_spec()
+    ff = case.free_flight(flight.conditions[0])
+    trim = ff.trim(flight.trim)
+    assert set(trim.controls) == {"aileron", "elevator"} and trim.controls["aileron"] == 0.0
+    body = ff.model.body_node
+    roll_rate = {"roll_rate": lambda model: float(model.mbs.GetNodeOutput(body, exu.OutputVariableType.AngularVelocity)[0])}
+    delta, V = np.radians(1.0), 40.0
+    settings = replace(flight.trim, initial={**flight.trim.initial, **trim.values()})
+    r = flight_response(ff, settings, ResponseInputs(controls={"aileron": InputSchedule("step", delta, 0.0, 1.0)}),
+                        t_end=0.6, step_size=0.004, outputs=roll_rate, nonlinear=False)
+    y = np.arange(16) + 0.5 - HALF_SPAN
+    sides = np.where(y >= 5.0, 1.0, 0.0) - np.where(y <= -5.0, 1.0, 0.0)
+    p_closed = V * TAU * delta * np.sum(sides * y) / np.sum(y ** 2)
+    assert p_closed > 0
+    assert r.linear["roll_rate"][-1] == pytest.approx(p_closed, rel=5e-3)
+    assert set(r.B_u) == {"aileron"}

@@ -281,3 +281,39 @@ def test_aileron_step_roll_rate_matches_the_strip_theory_roll_damping():
     assert p_closed > 0
     assert r.linear["roll_rate"][-1] == pytest.approx(p_closed, rel=5e-3)
     assert set(r.B_u) == {"aileron"}
+
+
+def test_vlm_antisymmetric_aileron_is_two_lattice_control_surfaces_with_opposite_deflections():
+    """The nonlinear steady VLM of the full-span wing with the aileron +2 deg at zero incidence: its
+    lift is antisymmetric about mid-span (the lattice is symmetric, the two surfaces deflect
+    opposite: measured 1e-15 of the largest strip lift; tolerance 1e-9), the roll moment about +x_G is
+    positive (right aileron down) and below the strip-theory value (3-D relief: finite-span lattice),
+    and zero deflection gives no lift."""
+    from mbs_wing.physics.aero_coupling import AeroCoupling, FlowCondition
+    from mbs_wing.physics.aero_models import make_operator, nonlinear_vlm_model
+    from mbs_wing.physics.controls import strip_deflection
+    from mbs_wing.physics.model import build_model
+    case = validate_case(full_span_wing({"aileron": {"member": "wing", "s_range": [13.0, 16.0], "antisymmetric": True,
+                                                     "hinge_chord": 0.75}}))
+    aero = case.aero_spec()
+    model = build_model(case.model_spec())
+    chord, ref = aero.distribution(model.members["wing"].axis.s)
+    gains = case.control_gains(model)
+    provider = make_operator(model, "wing", "strip", chord, ref, **aero.strip.operator_options())
+    steady = nonlinear_vlm_model(model, "wing", chord, ref, controls=[(0.75, gains["aileron"])])
+    V, rho, delta = 20.0, 1.2, np.radians(2.0)
+    cp = AeroCoupling(model, "wing", FlowCondition(V, rho, direction_G=(1.0, 0.0, 0.0)), provider, steady_model=steady,
+                      chord=CHORD)
+    F0, _ = cp.loads_G()
+    assert np.abs(F0[:, 2]).max() < 1e-9
+    cp.flap_deflection = strip_deflection(gains, {"aileron": delta})
+    cp.invalidate_caches()
+    F, M = cp.loads_G()
+    lift = F[:, 2]
+    np.testing.assert_allclose(lift, -lift[::-1], rtol=0, atol=1e-9 * np.abs(lift).max())
+    r = 0.5 * (model.node_positions("wing")[:-1] + model.node_positions("wing")[1:])
+    roll = np.sum(np.cross(r, F)[:, 0] + M[:, 0])
+    y = np.arange(16) + 0.5 - HALF_SPAN
+    d = np.where(y >= 5.0, delta, 0.0) - np.where(y <= -5.0, delta, 0.0)
+    strip_roll = np.sum(y * 0.5 * rho * V ** 2 * CHORD * SLOPE * TAU * d)
+    assert 0 < roll < strip_roll

@@ -162,11 +162,8 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
     theory = None if airfoil is None else getattr(airfoil, "model", None)
     if airfoil is not None and theory is None:
         raise InputError("aero.strip", "VLM airfoil corrections need a strip-theory operator")
-    surfaces = []
-    if theory is None:
-        for hinge, gain in controls:
-            surfaces += [ControlSurface(f"control_{len(surfaces)}", float(hinge), run) for run in strip_runs(gain)]
-    surfaces = tuple(surfaces)
+    runs = [(float(hinge), run) for hinge, gain in controls for run in strip_runs(gain)] if theory is None else []
+    surfaces = tuple(ControlSurface(f"control_{i}", hinge, run) for i, (hinge, run) in enumerate(runs))
     chord_strip = 0.5 * (chord[:-1] + chord[1:])
 
     last = {}

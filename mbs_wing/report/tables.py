@@ -216,8 +216,9 @@ def key_results(name, type_name, res):
                 t = p["trim"]
                 short = _pair(p["short_period"]) if p["short_period"] else \
                     (f"coupled {_pair(p['short_period_coupled'])}" if p.get("short_period_coupled") else "-")
+                controls = "".join(f", {k} {v:.3f} deg" for k, v in t["controls_deg"].items())
                 lines.append(f"{name} ({kind}, {p['name']}): alpha {np.degrees(t['alpha']):.3f} deg, thrust "
-                             f"{t['thrust']:.4g} N, flap {np.degrees(t['flap']):.3f} deg; phugoid {_pair(p['phugoid'])}, "
+                             f"{t['thrust']:.4g} N{controls}; phugoid {_pair(p['phugoid'])}, "
                              f"short period {short}")
     elif type_name in ("gust_response", "flight_response"):
         for kind, r in res.items():

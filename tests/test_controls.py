@@ -317,3 +317,28 @@ def test_vlm_antisymmetric_aileron_is_two_lattice_control_surfaces_with_opposite
     d = np.where(y >= 5.0, delta, 0.0) - np.where(y <= -5.0, delta, 0.0)
     strip_roll = np.sum(y * 0.5 * rho * V ** 2 * CHORD * SLOPE * TAU * d)
     assert 0 < roll < strip_roll
+
+
+def test_control_history_by_name_equals_the_single_flap_history():
+    """A 0.5 deg elevon doublet of the small flying wing given by control name ([controls.elevon] on
+    the whole span) drives the linear free-free response exactly as the same doublet of the single
+    [flight] flap (same input vector, same histories: measured identical; tolerance 1e-12)."""
+    from dataclasses import replace
+    from mbs_wing.physics.inputs import InputSchedule
+    from mbs_wing.physics.response import ResponseInputs, flight_response
+    doublet = InputSchedule("doublet", np.radians(0.5), 0.2, 1.0)
+    runs = {}
+    for name, d in (("flap", SMALL), ("elevon", _with_controls(SMALL, {"elevon": {"member": "wing", "s_range": [0.0, 10.0]}},
+                                                                     ["alpha", "thrust", "elevon"]))):
+        case = validate_case(d)
+        flight = case.flight_spec()
+        ff = case.free_flight(flight.conditions[0])
+        trim = ff.trim(flight.trim)
+        settings = replace(flight.trim, initial={**flight.trim.initial, **trim.values()})
+        runs[name] = flight_response(ff, settings, ResponseInputs(controls={name: doublet}), t_end=2.0, step_size=0.02,
+                                     nonlinear=False)
+    np.testing.assert_allclose(runs["elevon"].B_u["elevon"], runs["flap"].B_u["flap"], rtol=0,
+                               atol=1e-12 * np.abs(runs["flap"].B_u["flap"]).max())
+    for k, history in runs["flap"].linear.items():
+        np.testing.assert_allclose(runs["elevon"].linear[k], history, rtol=1e-12, atol=1e-14)
+    assert np.abs(runs["flap"].linear["body_pitch_rate"]).max() > 0

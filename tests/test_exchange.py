@@ -232,6 +232,11 @@ def test_flight_export_reproduces_the_free_free_modes_about_trim(tmp_path):
     assert data["aero_model"] == "strip"
     assert data["trim_alpha"] == pytest.approx(trim.alpha, rel=1e-12)
     assert data["trim_thrust"] == pytest.approx(trim.thrust, rel=1e-12)
+    # every control surface by name: the case's single flap, on every strip (no flap_range)
+    assert list(np.atleast_1d(data["control_names"])) == ["flap"]
+    assert data["trim_flap"] == pytest.approx(trim.flap, rel=1e-12)
+    assert np.ravel(data["trim_control_deflection"]) == pytest.approx([trim.flap], rel=1e-12)
+    assert np.all(np.reshape(data["control_strip_gain"], (1, -1)) == 1.0)
     assert len(data["free_dof"]) == 51 and len(data["fixed_dof"]) == 3
     assert np.all(np.isfinite(data["phugoid_eigenvalue"])) and data["phugoid_eigenvalue"].imag > 0
     # the rigid-body motions are (near) null vectors of the exported K: |K r| / (|K| |r|)

@@ -62,9 +62,9 @@ def run(case, name, settings, progress=QUIET):
             member = cp.member
             values = []
             for k, V in enumerate(speeds):
-                cp.set_flow(replace(cp.flow, speed=float(V)))
                 try:
-                    static = static_aeroelastic(cp, StaticSettings(n_steps=settings["static_steps"]))
+                    static = static_aeroelastic(cp, StaticSettings(n_steps=settings["static_steps"]),
+                                                flow=replace(cp.flow, speed=float(V)))
                 except SolverError as error:
                     stopped[f"{angle:g}"] = str(error)
                     warnings.append(f"{kind}, root {angle:g} deg: no static equilibrium from {V:g} m/s on ({error})")

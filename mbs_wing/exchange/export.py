@@ -282,8 +282,7 @@ def _flutter_exchange(case, name, settings, head, elements, n_modes, model_kind,
     task = progress.task(f"{kind} sweep", len(speeds))
     sw = sweep(cp, speeds, n_modes=settings["n_modes"], static_settings=static, progress=task.update)
     speed = sw.flutter.speed if sw.flutter is not None else float(sw.speeds[-1])
-    cp.set_flow(replace(cp.flow, speed=speed))
-    state = static_aeroelastic(cp, replace(static)).state
+    state = static_aeroelastic(cp, replace(static), flow=replace(cp.flow, speed=speed)).state
     system = linearise_coupled(cp, state)
     model = cp.model
     basis = nodal_basis(model, system.structure.free)

@@ -1,12 +1,24 @@
-"""The geometry the aerodynamics is built on: the span stations (section frames) of one beam member
-on a given state of its model, how far two such geometries lie apart, and whether a deformed one
+"""The geometry the aerodynamics is built on, and its kinematics: the strips of the lifting
+members on a given state of their model (StripGeometry: frames, air velocities, the strip inputs
+u = [w_ref, w_slope] and their Jacobians), the span stations (section frames) of a member for a
+lattice (MemberGeometry), how far two such geometries lie apart, and whether a deformed one
 still gives a valid lattice.
+
+Strips. Every beam element of a lifting member is one strip; its point is the element midpoint on
+the reference axis and its frame the deformed section frame there (n = z_S the section normal,
+c = -y_S the chord direction from leading to trailing edge, e_p = n x c the nose-up pitch axis).
+In a flow (FlowCondition: onset velocity V, optional gust field) the strip inputs are
+    w_ref_j   = (V_air(r_j) - v_j) . n_j      normalwash at the reference axis, m/s
+    w_slope_j = omega_j . e_p_j               chordwise normalwash gradient (pitch rate), 1/s
+so that w(xi) = w_ref + xi w_slope at xi aft of the reference axis. The flow is an argument of
+every function here, never state.
 
 A lattice's panel corners are linear interpolations of the stations' leading- and trailing-edge
 points (aero.lattice), so the largest panel-corner displacement between two geometries is the
 largest leading- or trailing-edge displacement of a station; it is measured in mean chords.
 """
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import exudyn as exu
@@ -15,6 +27,7 @@ from aero.interface import SectionFrames
 
 from ..errors import InputError, SolverError
 
+OVT = exu.OutputVariableType
 CFG = exu.ConfigurationType
 GEOMETRIES = ("reference", "deformed")
 
@@ -41,11 +54,277 @@ class GeometryRule:
             raise InputError(f"{where}.geometry_tolerance", f"must be > 0, got {self.tolerance!r}")
 
 
+def cross(a, b):
+    """Row-wise cross product of (..., 3) arrays (np.cross's axis handling costs more than the
+    product for the few strips of a time step)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def remember(cache, key, value, size=4):
+    """Keep value in a small dict cache of the last `size` keys (time integrators alternate
+    between the start and end states of a step)."""
+    if len(cache) >= size:
+        del cache[next(iter(cache))]
+    cache[key] = value
+
+
+@dataclass
+class StripFrames:
+    """Deformed strip state at the element midpoints: r_G (N, 3), C_GS (N, 3, 3), v_G (N, 3),
+    omega_G (N, 3)."""
+
+    r_G: np.ndarray
+    C_GS: np.ndarray
+    v_G: np.ndarray
+    omega_G: np.ndarray
+
+    @property
+    def normal_G(self):
+        return self.C_GS[:, :, 2]
+
+    @property
+    def chord_G(self):
+        return -self.C_GS[:, :, 1]
+
+    @cached_property
+    def pitch_axis_G(self):
+        return cross(self.normal_G, self.chord_G)
+
+
+@dataclass
+class StripPoints:
+    """Points with unit vectors fixed in the section frames of strips (gust points and their
+    normals move with the deformed wing): strip (P,) the strip of each point, r_S (P, 3) its
+    position from the strip point and n_S (P, 3) its vector, both in the strip's section frame."""
+
+    strip: np.ndarray
+    r_S: np.ndarray
+    n_S: np.ndarray
+
+    @classmethod
+    def placed(cls, strip, r_G, n_G, frames: StripFrames):
+        """Points at r_G (P, 3) with vectors n_G (P, 3), G, fixed to the strips `strip` (P,) of
+        `frames` (the shape they were placed on)."""
+        strip = np.asarray(strip, int)
+        C = frames.C_GS[strip]
+        return cls(strip, np.einsum("pji,pj->pi", C, r_G - frames.r_G[strip]), np.einsum("pji,pj->pi", C, n_G))
+
+    @classmethod
+    def along_chords(cls, offsets):
+        """Points on the chord lines, offsets (n, N) aft of each strip's point (m), with the section
+        normals: point k = i N + j is offset i of strip j."""
+        n, N = offsets.shape
+        r_S = np.zeros((n * N, 3))
+        r_S[:, 1] = -offsets.ravel()   # the chord direction is -y_S
+        n_S = np.zeros((n * N, 3))
+        n_S[:, 2] = 1.0
+        return cls(np.tile(np.arange(N), n), r_S, n_S)
+
+    def on(self, frames: StripFrames):
+        """(r_G (P, 3), n_G (P, 3)) of the points and vectors on the strips of `frames`."""
+        C = frames.C_GS[self.strip]
+        return frames.r_G[self.strip] + np.einsum("pij,pj->pi", C, self.r_S), np.einsum("pij,pj->pi", C, self.n_S)
+
+
+def air_velocity(frames: StripFrames, flow, t=0.0):
+    """(N, 3) air velocity at the strip points in `flow` (onset velocity plus its gust field at
+    time t), G, m/s."""
+    V = np.broadcast_to(flow.velocity_G, frames.r_G.shape).copy()
+    if flow.gust is not None:
+        V += np.asarray(flow.gust(t, frames.r_G), dtype=float)
+    return V
+
+
+def relative_air_velocity(frames: StripFrames, flow, t=0.0):
+    """(N, 3) air velocity relative to the moving strip points, V_air - v, G, m/s."""
+    return air_velocity(frames, flow, t) - frames.v_G
+
+
+def strip_inputs(frames: StripFrames, flow, t=0.0):
+    """Strip inputs u = [w_ref (N), w_slope (N)] of the strips in `frames` in `flow`."""
+    w_ref = np.einsum("ij,ij->i", relative_air_velocity(frames, flow, t), frames.normal_G)
+    w_slope = np.einsum("ij,ij->i", frames.omega_G, frames.pitch_axis_G)
+    return np.concatenate([w_ref, w_slope])
+
+
+def strip_input_rates(frames: StripFrames, flow, t=0.0):
+    """Velocity part of du/dt (the acceleration part is the added-mass matrix):
+    d/dt w_ref = (V_air - v) . (omega x n) - a . n,  d/dt w_slope = omega_dot . e_p."""
+    V_rel = relative_air_velocity(frames, flow, t)
+    w_ref_t = np.einsum("ij,ij->i", V_rel, cross(frames.omega_G, frames.normal_G))
+    return np.concatenate([w_ref_t, np.zeros(frames.r_G.shape[0])])
+
+
+def check_member(model, member):
+    """InputError naming the members unless `member` is one of the model's."""
+    if member not in model.members:
+        raise InputError("aero.member", f"unknown member {member!r}; members are {sorted(model.members)}")
+
+
+class StripGeometry:
+    """The strips of the lifting members of a BeamModel on its states (module docstring): the
+    elements of each member of `members` (in that order, each root to tip) are strips
+    0..n_strips-1; `member_strips[name]` is the slice of a member's. A coupling holds one member
+    today; the strips of several concatenate.
+
+    frames(configuration) reads the strip frames from Exudyn (kept for the last few current
+    coordinates: loads and aerodynamic-state rhs share them); the Jacobians below perturb the
+    model's current coordinates and restore them."""
+
+    def __init__(self, model, members):
+        members = (members,) if isinstance(members, str) else tuple(members)
+        for member in members:
+            check_member(model, member)
+        self.model = model
+        self.members = members
+        handles = [model.members[m] for m in members]
+        self.elements = [e for h in handles for e in h.elements]
+        self.nodes = [n for h in handles for n in h.nodes]
+        self.n_strips = len(self.elements)
+        ends = np.cumsum([0] + [len(h.elements) for h in handles])
+        self.member_strips = {m: slice(int(a), int(b)) for m, a, b in zip(members, ends[:-1], ends[1:])}
+        self.widths = np.concatenate([h.axis.element_lengths for h in handles])
+        self._frames_cache = {}
+        self._jacobian_cache = {}   # state, flow direction, coordinates -> strip-input Jacobians per unit speed
+
+    def frames(self, configuration=CFG.Current):
+        """StripFrames of the strips in `configuration` (at rest in the reference configuration)."""
+        mbs = self.model.mbs
+        key = None
+        if configuration == CFG.Current:
+            sd = mbs.systemData
+            key = (sd.GetODE2Coordinates().tobytes(), sd.GetODE2Coordinates_t().tobytes())
+            frames = self._frames_cache.get(key)
+            if frames is not None:
+                return frames
+        r, C, v, w = [], [], [], []
+        moving = configuration != CFG.Reference   # the reference configuration has no velocities
+        for elem in self.elements:
+            r.append(mbs.GetObjectOutputBody(elem, OVT.Position, [0.0, 0.0, 0.0], configuration))
+            C.append(np.reshape(mbs.GetObjectOutputBody(elem, OVT.RotationMatrix, [0.0, 0.0, 0.0], configuration), (3, 3)))
+            if moving:
+                v.append(mbs.GetObjectOutputBody(elem, OVT.Velocity, [0.0, 0.0, 0.0], configuration))
+                w.append(mbs.GetObjectOutputBody(elem, OVT.AngularVelocity, [0.0, 0.0, 0.0], configuration))
+        r, C = np.array(r), np.array(C)
+        frames = StripFrames(r, C, np.array(v) if moving else np.zeros_like(r), np.array(w) if moving else np.zeros_like(r))
+        if key is not None:
+            remember(self._frames_cache, key, frames)
+        return frames
+
+    def rotation(self, j, configuration=CFG.Current):
+        """C_GS (3, 3) of strip j alone (a per-strip load evaluates it cheaply)."""
+        return np.reshape(self.model.mbs.GetObjectOutputBody(self.elements[j], OVT.RotationMatrix,
+                                                             [0.0, 0.0, 0.0], configuration), (3, 3))
+
+    def coordinate_indices(self):
+        """ODE2 coordinate indices of the strips' nodes."""
+        return np.concatenate([self.model.node_coordinate_indices(n) for n in self.nodes])
+
+    def forget_jacobians(self):
+        self._jacobian_cache = {}
+
+    def input_jacobians(self, free, q0, flow, h=1e-7):
+        """T_q (2N, n) and T_v (2N, n) of the strip inputs in `flow` with respect to the coordinates
+        `free` (indices into the ODE2 vector) and the inputs u0 (2N,), at coordinates q0 at rest, by
+        central differences in q, exact in q_t.
+
+        Without gust, u is linear in the air speed for a given state: the result is cached per
+        state, flow direction and coordinates (the last key only) and scaled with the speed."""
+        sd = self.model.mbs.systemData
+        CUR = CFG.Current
+        q0 = np.array(q0, dtype=float)
+        N = self.n_strips
+        key = None
+        if flow.gust is None:
+            key = (q0.tobytes(), np.asarray(flow.direction_G, dtype=float).tobytes(), free.tobytes())
+            if key in self._jacobian_cache:
+                T_q1, T_v, u1 = self._jacobian_cache[key]
+                V = flow.speed
+                T_q = T_q1 * V
+                u0 = u1.copy()
+                u0[:N] *= V
+                return T_q, T_v, u0
+        v0 = np.zeros_like(q0)
+        T_q = np.zeros((2 * N, free.size))
+        T_v = np.zeros((2 * N, free.size))
+
+        def inputs():
+            return strip_inputs(self.frames(), flow)
+        try:
+            sd.SetODE2Coordinates_t(v0, CUR)
+            sd.SetODE2Coordinates(q0, CUR)
+            u0 = inputs()
+            for k, i in enumerate(free):
+                dq = np.zeros_like(q0)
+                dq[i] = h
+                sd.SetODE2Coordinates(q0 + dq, CUR)
+                up = inputs()
+                sd.SetODE2Coordinates(q0 - dq, CUR)
+                um = inputs()
+                T_q[:, k] = (up - um) / (2 * h)
+                sd.SetODE2Coordinates(q0, CUR)
+                dv = np.zeros_like(q0)
+                dv[i] = 1.0
+                sd.SetODE2Coordinates_t(dv, CUR)
+                T_v[:, k] = inputs() - u0
+                sd.SetODE2Coordinates_t(v0, CUR)
+        finally:
+            sd.SetODE2Coordinates(q0, CUR)
+            sd.SetODE2Coordinates_t(v0, CUR)
+        if key is not None:
+            V = flow.speed
+            u1 = u0.copy()
+            u1[:N] /= V
+            self._jacobian_cache = {key: (T_q / V, T_v, u1)}
+        return T_q, T_v, u0
+
+    def velocity_jacobian(self, free, q0, direction_G=None):
+        """T_c (N, n): d(v_j . c_j)/dq_t of the strips' chordwise velocities at coordinates q0
+        (exact: linear in q_t); with direction_G (3,) d(v_j . direction_G)/dq_t instead."""
+        sd = self.model.mbs.systemData
+        q0 = np.array(q0, dtype=float)
+        v0 = np.zeros_like(q0)
+        T_c = np.zeros((self.n_strips, free.size))
+        try:
+            sd.SetODE2Coordinates(q0, CFG.Current)
+            for k, i in enumerate(free):
+                dv = np.zeros_like(q0)
+                dv[i] = 1.0
+                sd.SetODE2Coordinates_t(dv, CFG.Current)
+                f = self.frames()
+                T_c[:, k] = np.einsum("ij,ij->i", f.v_G, f.chord_G) if direction_G is None else f.v_G @ direction_G
+        finally:
+            sd.SetODE2Coordinates(q0, CFG.Current)
+            sd.SetODE2Coordinates_t(v0, CFG.Current)
+        return T_c
+
+    def chord_component_jacobian(self, free, q0, V_G, h=1e-7):
+        """T_Vc (N, n): d(V_G . c_j)/dq of a fixed vector's component along the strips' chords at
+        coordinates q0 (at rest), by central differences of the section frames."""
+        sd = self.model.mbs.systemData
+        q0 = np.array(q0, dtype=float)
+        T_Vc = np.zeros((self.n_strips, free.size))
+        try:
+            sd.SetODE2Coordinates_t(np.zeros_like(q0), CFG.Current)
+            for k, i in enumerate(free):
+                V_c = []
+                for sign in (1.0, -1.0):
+                    q = q0.copy()
+                    q[i] += sign * h
+                    sd.SetODE2Coordinates(q, CFG.Current)
+                    V_c.append(self.frames().chord_G @ V_G)
+                T_Vc[:, k] = (V_c[0] - V_c[1]) / (2 * h)
+        finally:
+            sd.SetODE2Coordinates(q0, CFG.Current)
+        return T_Vc
+
+
 def member_sections(model, member, chord, ref_fraction, configuration=CFG.Initial):
     """aero SectionFrames of member's nodes: positions and frames (chord -y_S, normal +z_S) of
     the given configuration, chord (m) and reference-axis chord fraction, scalars or per node."""
-    if member not in model.members:
-        raise InputError("aero.member", f"unknown member {member!r}; members are {sorted(model.members)}")
+    check_member(model, member)
     n = len(model.members[member].nodes)
     chord = np.broadcast_to(np.asarray(chord, dtype=float), (n,)).copy()
     ref_fraction = np.broadcast_to(np.asarray(ref_fraction, dtype=float), (n,)).copy()

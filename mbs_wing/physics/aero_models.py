@@ -100,7 +100,8 @@ def make_operator(model, member, kind, chord, ref_fraction, **options):
 def nonlinear_strip_model(provider, compressible_at=None):
     """Nonlinear steady strip loads for AeroCoupling(steady_model=...) from a strip provider of
     make_operator (same strips and section data): the aero package's StripTheory evaluated on
-    the deformed strip frames with the local relative flow and the coupling's flap deflection.
+    the deformed strip frames with the local relative flow and the flap deflection of the
+    evaluation (AeroCoupling.flap_deflection_at; default the coupling's present flap_deflection).
 
     compressible_at: optional (mach, speed_of_sound (m/s)) of the provider's section data when
     they carry the Prandtl-Glauert factor of that Mach number: each strip's lift slope, cm0 and
@@ -116,7 +117,9 @@ def nonlinear_strip_model(provider, compressible_at=None):
         factor_ref = 1.0 / np.sqrt(1.0 - mach_ref ** 2)
         base = {k: np.array(getattr(theory, k), dtype=float) for k in ("lift_slope", "cm0", "flap_cm")}
 
-    def steady(coupling, frames, V_rel, w_slope):
+    def steady(coupling, frames, V_rel, w_slope, flap_deflection=None):
+        if flap_deflection is None:
+            flap_deflection = coupling.flap_deflection
         strips = theory.at_geometry(frames.r_G, frames.chord_G, frames.normal_G)
         if compressible_at is not None:
             # the Mach number of the local relative air speed (the condition's Mach at rest in
@@ -125,7 +128,7 @@ def nonlinear_strip_model(provider, compressible_at=None):
             ratio = 1.0 / np.sqrt(1.0 - mach ** 2) / factor_ref
             for k, value in base.items():
                 setattr(strips, k, value * ratio)
-        loads = strips.strip_loads(V_rel, coupling.flow.density, w_slope, coupling.flap_deflection)
+        loads = strips.strip_loads(V_rel, coupling.flow.density, w_slope, flap_deflection)
         return loads.force_G, loads.moment_G
 
     return steady
@@ -139,7 +142,7 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
     the deformed member at every evaluation (node positions and section frames), the onset
     velocity at each collocation point is the air velocity minus the rigid motion of its strip
     (v + omega x r), the flap is a control surface (hinge at flap_hinge_chord, strips where
-    flap_strips is true) deflected by the coupling's flap_deflection, and a profile drag cd0 acts
+    flap_strips is true) deflected by the evaluation's flap deflection, and a profile drag cd0 acts
     along the in-plane flow of each strip. Loads are returned about the element midpoints.
     airfoil: optional strip-theory provider of make_operator (the [aero.strip] section data):
     its camber moment cm0 and its table flap derivatives are added per strip
@@ -169,7 +172,9 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
 
     last = {}
 
-    def steady(coupling, frames, V_rel, w_slope):
+    def steady(coupling, frames, V_rel, w_slope, flap_deflection=None):
+        if flap_deflection is None:
+            flap_deflection = coupling.flap_deflection
         C = model.node_rotations(member)
         try:
             lat = build_lattice_from_sections(model.node_positions(member), -C[:, :, 1], C[:, :, 2], chord,
@@ -186,7 +191,7 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
         j = lat.panel_strip
         V_air = coupling.flow.velocity_G
         onset = V_air[None, :] - frames.v_G[j] - np.cross(frames.omega_G[j], lat.colloc_G - frames.r_G[j])
-        deflections = {"flap": float(coupling.flap_deflection[flap_strips][0])} if controls else None
+        deflections = {"flap": float(flap_deflection[flap_strips][0])} if controls else None
         res = solve_steady(lat, onset, coupling.flow.density, wake_direction=V_air / np.linalg.norm(V_air),
                            deflections=deflections)
         loads = res.strip_loads()
@@ -204,7 +209,7 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
             F += (0.5 * coupling.flow.density * speed * chord_strip * cd0 * lat.strip_width)[:, None] * v_in
         if theory is not None:
             extra = theory.at_geometry(frames.r_G, frames.chord_G, frames.normal_G).airfoil_increments(
-                V_rel, coupling.flow.density, coupling.flap_deflection)
+                V_rel, coupling.flow.density, flap_deflection)
             F += extra.force_G
             M += extra.moment_G
         return F, M

@@ -72,12 +72,15 @@ class CoupledLinearSystem:
         return lam, (Z[:, keep] if vectors else None)
 
 
-def static_aeroelastic(coupling, settings: StaticSettings = None):
-    """Nonlinear static aeroelastic equilibrium (gravity and other loads included), stepping the
+def static_aeroelastic(coupling, settings: StaticSettings = None, flow=None):
+    """Nonlinear static aeroelastic equilibrium (gravity and other loads included) at `flow`
+    (FlowCondition; default: the coupling's present one; the coupling stays at it), stepping the
     dynamic pressure with the load factor. Returns the StaticResult; a step that does not
     converge raises SolverError naming the speed, the load step and the residual (near or past
     static divergence, the tangent stiffness becomes singular). The equilibrium is left as the
     model's initial state and returned as `result.state`."""
+    if flow is not None:
+        coupling.set_flow(flow)
     # Exudyn's loads Jacobian would differentiate every strip load separately (one aerodynamic
     # evaluation per strip and coordinate); the aerodynamic stiffness is added instead through a
     # system-Jacobian user function (see aero_jacobian_function).
@@ -182,11 +185,14 @@ def aero_jacobian_function(coupling, strip_jacobians=None):
     return jacobian
 
 
-def linearise_coupled(coupling, state=None, structure=None):
+def linearise_coupled(coupling, state=None, structure=None, flow=None):
     """CoupledLinearSystem of coupling's model about `state` (SystemState, e.g. the `.state` of
-    a static aeroelastic or trim result; default: the model's initial state). structure: the
+    a static aeroelastic or trim result; default: the model's initial state) at `flow`
+    (FlowCondition; default: the coupling's present one; the coupling stays at it). structure: the
     LinearStructure of this state with the aerodynamics off, reused when the steady strip loads
     there are zero (then it does not depend on the flow: a sweep about an unloaded state)."""
+    if flow is not None:
+        coupling.set_flow(flow)
     model = coupling.model
     if state is not None:
         model.set_state(state)

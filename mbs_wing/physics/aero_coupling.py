@@ -513,14 +513,11 @@ class AeroCoupling:
                 N = self.n_strips
                 F = F + dy[:N, None] * frames.normal_G
                 M = M + dy[N:, None] * frames.pitch_axis_G
-            if self.model.in_static_solve:
-                ramp = self.load_factor(t)
-                F, M = F * ramp, M * ramp
-            return F, M
+            ramp = self.load_factor(t)
+            return (F, M) if ramp == 1.0 else (F * ramp, M * ramp)
         y = self.operator_outputs(t, frames)
-        if self.model.in_static_solve:
-            y = y * self.load_factor(t)
-        return self.strip_loads_G(y, frames, t)
+        ramp = self.load_factor(t)
+        return self.strip_loads_G(y if ramp == 1.0 else y * ramp, frames, t)
 
     def total_load_G(self, about_G=(0.0, 0.0, 0.0)):
         """Resultant aerodynamic force (3,) and moment (3,) about point about_G of the current

@@ -163,6 +163,29 @@ def check_member(model, member):
         raise InputError("aero.member", f"unknown member {member!r}; members are {sorted(model.members)}")
 
 
+def coordinate_derivative(model, free, q0, n_rows, evaluate, h, coordinates=None):
+    """d evaluate()/dq (n_rows, n_free) at coordinates q0 by central differences in the coordinates
+    `free` (those outside the set `coordinates`, when given, get zero columns), the model's current
+    coordinates set to each perturbed shape while evaluate() runs and restored to q0 after."""
+    sd = model.mbs.systemData
+    q0 = np.array(q0, dtype=float)
+    out = np.zeros((n_rows, free.size))
+    try:
+        for k, i in enumerate(free):
+            if coordinates is not None and int(i) not in coordinates:
+                continue
+            values = []
+            for sign in (1.0, -1.0):
+                q = q0.copy()
+                q[i] += sign * h
+                sd.SetODE2Coordinates(q, CFG.Current)
+                values.append(evaluate())
+            out[:, k] = (values[0] - values[1]) / (2 * h)
+    finally:
+        sd.SetODE2Coordinates(q0, CFG.Current)
+    return out
+
+
 class StripGeometry:
     """The strips of the lifting members of a BeamModel on its states (module docstring): the
     elements of each member of `members` (in that order, each root to tip) are strips
@@ -303,22 +326,8 @@ class StripGeometry:
     def chord_component_jacobian(self, free, q0, V_G, h=1e-7):
         """T_Vc (N, n): d(V_G . c_j)/dq of a fixed vector's component along the strips' chords at
         coordinates q0 (at rest), by central differences of the section frames."""
-        sd = self.model.mbs.systemData
-        q0 = np.array(q0, dtype=float)
-        T_Vc = np.zeros((self.n_strips, free.size))
-        try:
-            sd.SetODE2Coordinates_t(np.zeros_like(q0), CFG.Current)
-            for k, i in enumerate(free):
-                V_c = []
-                for sign in (1.0, -1.0):
-                    q = q0.copy()
-                    q[i] += sign * h
-                    sd.SetODE2Coordinates(q, CFG.Current)
-                    V_c.append(self.frames().chord_G @ V_G)
-                T_Vc[:, k] = (V_c[0] - V_c[1]) / (2 * h)
-        finally:
-            sd.SetODE2Coordinates(q0, CFG.Current)
-        return T_Vc
+        self.model.mbs.systemData.SetODE2Coordinates_t(np.zeros(len(q0)), CFG.Current)
+        return coordinate_derivative(self.model, free, q0, self.n_strips, lambda: self.frames().chord_G @ V_G, h)
 
 
 def member_sections(model, member, chord, ref_fraction, configuration=CFG.Initial):

@@ -25,7 +25,7 @@ import exudyn as exu
 from .linear import linearise_structure, LinearStructure, initialised_solver
 from .static import solve_static, StaticSettings, StaticResult
 from .model import SystemState
-from .aero_geometry import LatticeFoldError
+from .aero_geometry import LatticeFoldError, coordinate_derivative
 from ..errors import SolverError
 
 CFG = exu.ConfigurationType
@@ -282,25 +282,8 @@ def member_shape_derivative(coupling, free, state, n_rows, evaluate, h=1e-6):
     """d evaluate()/dq (n_rows, n_free) at `state` by central differences in the coordinates of
     coupling's member (zero columns for the others), the model's current coordinates set to each
     perturbed shape while evaluate() runs and restored after."""
-    sd = coupling.model.mbs.systemData
-    q0 = np.array(state.q, dtype=float)
-    member_coordinates = set(np.concatenate([coupling.model.node_coordinate_indices(n)
-                                             for n in coupling.handle.nodes]).tolist())
-    out = np.zeros((n_rows, free.size))
-    try:
-        for k, i in enumerate(free):
-            if int(i) not in member_coordinates:
-                continue
-            values = []
-            for sign in (1.0, -1.0):
-                q = q0.copy()
-                q[i] += sign * h
-                sd.SetODE2Coordinates(q, CFG.Current)
-                values.append(evaluate())
-            out[:, k] = (values[0] - values[1]) / (2 * h)
-    finally:
-        sd.SetODE2Coordinates(q0, CFG.Current)
-    return out
+    member_coordinates = set(coupling.geometry.coordinate_indices().tolist())
+    return coordinate_derivative(coupling.model, free, state.q, n_rows, evaluate, h, member_coordinates)
 
 
 def _induced_drag_geometry_stiffness(coupling, free, state, y0, h=1e-6):

@@ -10,8 +10,8 @@ steady_gain, normalwash_state_space, gust_points, reduction, model...) is the cu
 
 `OperatorCache(operator, n_strips).at(flow)` gives the FlowOperator of a flow condition: the
 operator's matrices at that flow (steady gain at once, the state space and the gust state space
-when first used) and the strip loads of its outputs. It is kept for the last few conditions under
-the key (geometry, speed, density, flow direction): `geometry` is the operator's rebuild count (0
+when first used) and the strip loads of its outputs. It is kept for the last two conditions (a
+state space of a full wake is large) under the key (geometry, speed, density, flow direction): `geometry` is the operator's rebuild count (0
 for an operator that does not depend on the geometry), so a rebuilt lattice never meets the
 matrices of the old one; the gust field of a condition does not enter them.
 """
@@ -197,7 +197,7 @@ class OperatorCache:
     rule, follow ...: a GeometricOperator or an aero provider) for `n_strips` strips, kept for the
     last `size` keys (geometry, speed, density, flow direction) (module docstring)."""
 
-    def __init__(self, operator, n_strips, size=4):
+    def __init__(self, operator, n_strips, size=2):
         self.operator, self.n_strips, self.size = operator, n_strips, size
         self._cache = {}
 

@@ -81,10 +81,10 @@ def test_operator_cache_key_is_geometry_speed_density_direction():
 
     cp = vlm_coupling(n_elements=4)
     before = cp.flow_operator
-    assert cp.operators.at(replace(cp.flow)) is before
+    assert cp.operator_cache.at(replace(cp.flow)) is before
     bend(cp, 1.0 / 20.0)
     assert cp.follow_geometry()
-    assert cp.flow_operator is not before and cp.operators.at(replace(cp.flow)) is cp.flow_operator
+    assert cp.flow_operator is not before and cp.operator_cache.at(replace(cp.flow)) is cp.flow_operator
     assert not np.allclose(cp.D_ss, before.D_ss)
 
 

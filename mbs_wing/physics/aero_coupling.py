@@ -78,7 +78,7 @@ class AeroCoupling:
         self.member = member
         self.handle = model.members[member]
         self.operator = operator
-        self.operators = OperatorCache(operator, self.geometry.n_strips)
+        self.operator_cache = OperatorCache(operator, self.geometry.n_strips)
         self.n_strips = self.geometry.n_strips
         self._mode = "steady"
         self.chord = np.broadcast_to(np.asarray(chord, dtype=float), (self.n_strips,)).copy()
@@ -122,8 +122,8 @@ class AeroCoupling:
         operator's matrices of that condition (OperatorCache), and with the unsteady states enabled
         their Exudyn state matrix (the states keep their values, so a run can change the speed as
         it goes)."""
-        self.flow_operator = self.operators.at(flow)
-        self.flow = flow
+        self.flow_operator = self.operator_cache.at(flow)
+        self._flow = flow
         if self.gust is not None:
             self._build_gust_operator()
         if self.ode1_node is not None:
@@ -132,6 +132,11 @@ class AeroCoupling:
             for name, value in self._ode1_matrix_parameters().items():
                 self.model.mbs.SetObjectParameter(self.ode1_object, name, value)
         self.invalidate_caches()
+
+    @property
+    def flow(self) -> FlowCondition:
+        """The present flow condition (read-only: set_flow changes it)."""
+        return self._flow
 
     @property
     def ss(self):

@@ -25,7 +25,7 @@ import exudyn as exu
 from .linear import linearise_structure, LinearStructure, initialised_solver
 from .static import solve_static, StaticSettings, StaticResult
 from .model import SystemState
-from .aero_geometry import LatticeFoldError
+from .aero_geometry import LatticeFoldError, coordinate_derivative
 from ..errors import SolverError
 
 CFG = exu.ConfigurationType
@@ -72,12 +72,15 @@ class CoupledLinearSystem:
         return lam, (Z[:, keep] if vectors else None)
 
 
-def static_aeroelastic(coupling, settings: StaticSettings = None):
-    """Nonlinear static aeroelastic equilibrium (gravity and other loads included), stepping the
+def static_aeroelastic(coupling, settings: StaticSettings = None, flow=None):
+    """Nonlinear static aeroelastic equilibrium (gravity and other loads included) at `flow`
+    (FlowCondition; default: the coupling's present one; the coupling stays at it), stepping the
     dynamic pressure with the load factor. Returns the StaticResult; a step that does not
     converge raises SolverError naming the speed, the load step and the residual (near or past
     static divergence, the tangent stiffness becomes singular). The equilibrium is left as the
     model's initial state and returned as `result.state`."""
+    if flow is not None:
+        coupling.set_flow(flow)
     # Exudyn's loads Jacobian would differentiate every strip load separately (one aerodynamic
     # evaluation per strip and coordinate); the aerodynamic stiffness is added instead through a
     # system-Jacobian user function (see aero_jacobian_function).
@@ -182,11 +185,14 @@ def aero_jacobian_function(coupling, strip_jacobians=None):
     return jacobian
 
 
-def linearise_coupled(coupling, state=None, structure=None):
+def linearise_coupled(coupling, state=None, structure=None, flow=None):
     """CoupledLinearSystem of coupling's model about `state` (SystemState, e.g. the `.state` of
-    a static aeroelastic or trim result; default: the model's initial state). structure: the
+    a static aeroelastic or trim result; default: the model's initial state) at `flow`
+    (FlowCondition; default: the coupling's present one; the coupling stays at it). structure: the
     LinearStructure of this state with the aerodynamics off, reused when the steady strip loads
     there are zero (then it does not depend on the flow: a sweep about an unloaded state)."""
+    if flow is not None:
+        coupling.set_flow(flow)
     model = coupling.model
     if state is not None:
         model.set_state(state)
@@ -276,25 +282,8 @@ def member_shape_derivative(coupling, free, state, n_rows, evaluate, h=1e-6):
     """d evaluate()/dq (n_rows, n_free) at `state` by central differences in the coordinates of
     coupling's member (zero columns for the others), the model's current coordinates set to each
     perturbed shape while evaluate() runs and restored after."""
-    sd = coupling.model.mbs.systemData
-    q0 = np.array(state.q, dtype=float)
-    member_coordinates = set(np.concatenate([coupling.model.node_coordinate_indices(n)
-                                             for n in coupling.handle.nodes]).tolist())
-    out = np.zeros((n_rows, free.size))
-    try:
-        for k, i in enumerate(free):
-            if int(i) not in member_coordinates:
-                continue
-            values = []
-            for sign in (1.0, -1.0):
-                q = q0.copy()
-                q[i] += sign * h
-                sd.SetODE2Coordinates(q, CFG.Current)
-                values.append(evaluate())
-            out[:, k] = (values[0] - values[1]) / (2 * h)
-    finally:
-        sd.SetODE2Coordinates(q0, CFG.Current)
-    return out
+    member_coordinates = set(coupling.geometry.coordinate_indices().tolist())
+    return coordinate_derivative(coupling.model, free, state.q, n_rows, evaluate, h, member_coordinates)
 
 
 def _induced_drag_geometry_stiffness(coupling, free, state, y0, h=1e-6):

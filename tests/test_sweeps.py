@@ -205,19 +205,26 @@ def test_sweep_reports_progress_after_each_speed(goland):
     assert calls[0][2] == "V = 100 m/s" and calls[-1][2] == "V = 120 m/s"
 
 
-def test_sweep_about_the_unloaded_reference_state_reuses_it_with_the_same_result(goland, monkeypatch):
+@pytest.mark.parametrize("model", ["strip", "vlm"])
+def test_sweep_about_the_unloaded_reference_state_reuses_it_with_the_same_result(goland, monkeypatch, model):
     """The Goland wing at zero incidence without gravity: its static aeroelastic state is the
     undeformed wing at every speed, so the sweep solves the static problem once and reuses the
-    state and its structural linearisation (stability.unloaded_reference). Against the same
-    sweep with a static solution and a structural linearisation at every speed (an independent
-    run of the general path): flutter speed and frequency, divergence margins and the tracked
-    eigenvalues agree (measured: bitwise equal); tolerance 1e-12 relative (round-off)."""
+    state, its structural linearisation and its generalised load map (the VLM's Kutta-Joukowski
+    loads with their chordwise part and induced drag; stability.unloaded_reference). Against the
+    same sweep with a static solution, a structural linearisation and a load map at every speed
+    (an independent run of the general path): flutter speed and frequency, divergence margins
+    and the tracked eigenvalues agree (measured: bitwise equal); tolerance 1e-12 relative
+    (round-off)."""
     import mbs_wing.physics.stability as stability
-    speeds = np.arange(120.0, 150.1, 10.0)
-    reused = sweep(goland.coupling("strip", elements=8), speeds, n_modes=4, static_settings=STATIC)
+    speeds = np.arange(120.0, 150.1, 10.0) if model == "strip" else np.arange(150.0, 170.1, 10.0)
+    overrides = None if model == "strip" else {"n_chordwise": 4, "spanwise_subdivisions": 1, "wake_length_chords": 10.0}
+    reused = sweep(goland.coupling(model, elements=8, vlm_overrides=overrides), speeds, n_modes=4,
+                   static_settings=STATIC)
     assert reused.reused_reference >= len(speeds) - 1
+    assert reused.flutter is not None
     monkeypatch.setattr(stability, "unloaded_reference", lambda coupling, state, system: False)
-    general = sweep(goland.coupling("strip", elements=8), speeds, n_modes=4, static_settings=STATIC)
+    general = sweep(goland.coupling(model, elements=8, vlm_overrides=overrides), speeds, n_modes=4,
+                    static_settings=STATIC)
     assert general.reused_reference == 0
     assert reused.flutter.speed == pytest.approx(general.flutter.speed, rel=1e-12)
     assert reused.flutter.frequency_rad_s == pytest.approx(general.flutter.frequency_rad_s, rel=1e-12)

@@ -38,7 +38,8 @@ class CoupledLinearSystem:
     loads, speed (m/s), aero_geometry: the operator's geometry (AeroCoupling.aero_geometry);
     K_steady, D_steady (n, n): the stiffness and damping beyond the operator terms G D_u T_q and
     G (D_u T_v + E_u T_q) (the nonlinear steady loads' of free flight; the steady circulation's
-    geometric perturbation and the Kutta-Joukowski force direction of the deformed lattice)."""
+    geometric perturbation and the Kutta-Joukowski force direction of the deformed lattice);
+    T_c (N, n): the strips' chordwise velocity Jacobian of G (None without relative-speed loads)."""
 
     A: np.ndarray
     E: np.ndarray
@@ -51,6 +52,7 @@ class CoupledLinearSystem:
     aero_geometry: dict = None
     K_steady: np.ndarray = None
     D_steady: np.ndarray = None
+    T_c: np.ndarray = None
 
     @property
     def n_q(self):
@@ -182,11 +184,14 @@ def aero_jacobian_function(coupling, strip_jacobians=None):
     return jacobian
 
 
-def linearise_coupled(coupling, state=None, structure=None):
+def linearise_coupled(coupling, state=None, structure=None, load_map=None):
     """CoupledLinearSystem of coupling's model about `state` (SystemState, e.g. the `.state` of
     a static aeroelastic or trim result; default: the model's initial state). structure: the
     LinearStructure of this state with the aerodynamics off, reused when the steady strip loads
-    there are zero (then it does not depend on the flow: a sweep about an unloaded state)."""
+    there are zero (then it does not depend on the flow: a sweep about an unloaded state).
+    load_map: (G, T_c) of an earlier linearisation about the same state and flow direction with
+    zero steady loads (its system's .G, .T_c), reused likewise: with the loads zero, G holds only
+    the strips' kinematics, which do not depend on the speed."""
     model = coupling.model
     if state is not None:
         model.set_state(state)
@@ -212,7 +217,10 @@ def linearise_coupled(coupling, state=None, structure=None):
     T_q, T_v, _ = coupling.strip_input_jacobians(lin.free, state)
     # the loads of the operator outputs y (with Kutta-Joukowski loads, their chordwise part too;
     # a nonlinear steady model's increments act along the normals)
-    G, T_c = coupling.generalised_load_map(lin.free, state, T_v, u0)
+    if load_map is not None and not frozen and not np.any(y0):
+        G, T_c = load_map
+    else:
+        G, T_c = coupling.generalised_load_map(lin.free, state, T_v, u0)
     ss = coupling.ss
     n, na = lin.M.shape[0], ss.n_states
     # with enable_unsteady the acceleration part of E du/dt is already in the structure's mass
@@ -251,7 +259,7 @@ def linearise_coupled(coupling, state=None, structure=None):
         A[2 * n:, 2 * n:] = ss.A
         E[2 * n:, 2 * n:] = np.eye(na)
     return CoupledLinearSystem(A=A, E=E, structure=lin, T_q=T_q, T_v=T_v, G=G, y0=y0, speed=coupling.flow.speed,
-                               aero_geometry=coupling.aero_geometry, K_steady=K_qs, D_steady=D_qs)
+                               aero_geometry=coupling.aero_geometry, K_steady=K_qs, D_steady=D_qs, T_c=T_c)
 
 
 def _kutta_joukowski_direction_derivatives(coupling, free, state, T_q, T_v, T_c, u0, y0):

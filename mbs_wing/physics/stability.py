@@ -126,7 +126,7 @@ class _Evaluator:
         self.coupling = coupling
         self.static_settings = static_settings
         self.timings = {"static": 0.0, "jacobian": 0.0, "eigen": 0.0}
-        self.reference = None     # (state, LinearStructure) of an unloaded reference state
+        self.reference = None     # (state, LinearStructure, load map) of an unloaded reference state
         self.reused = 0
 
     def __call__(self, speed, vectors=True, eigen=True):
@@ -136,13 +136,13 @@ class _Evaluator:
         cp.set_flow(replace(cp.flow, speed=float(speed)))
         t0 = time.perf_counter()
         if self.reference is None:
-            state, structure = static_aeroelastic(cp, replace(self.static_settings)).state, None
+            state, structure, load_map = static_aeroelastic(cp, replace(self.static_settings)).state, None, None
         else:
-            (state, structure), self.reused = self.reference, self.reused + 1
+            (state, structure, load_map), self.reused = self.reference, self.reused + 1
         t1 = time.perf_counter()
-        system = linearise_coupled(cp, state, structure=structure)
+        system = linearise_coupled(cp, state, structure=structure, load_map=load_map)
         if self.reference is None and unloaded_reference(cp, state, system):
-            self.reference = (state, system.structure)
+            self.reference = (state, system.structure, (system.G, system.T_c))
         t2 = time.perf_counter()
         if not eigen:
             lam, Z, share = None, None, None

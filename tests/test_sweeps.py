@@ -93,6 +93,80 @@ def test_nearest_structural_skips_a_nearer_wake_eigenvalue_and_matches_the_full_
     mac = abs(np.vdot(z, Z_all[:, j])) ** 2 / (np.vdot(z, z).real * np.vdot(Z_all[:, j], Z_all[:, j]).real)
     assert mac >= 1.0 - 1e-10
 
+
+
+def _random_coupled_system(rng, n, na):
+    """A CoupledLinearSystem of n structural coordinates (SPD M and K, damping D) coupled to na
+    stable aerodynamic states, random."""
+    from mbs_wing.physics.linear import LinearStructure
+    X = rng.standard_normal((n, n))
+    M = X @ X.T + n * np.eye(n)
+    Y = rng.standard_normal((n, n))
+    K = 100.0 * (Y @ Y.T + n * np.eye(n))
+    D = 0.02 * K + 0.1 * rng.standard_normal((n, n))
+    A = np.zeros((2 * n + na, 2 * n + na))
+    A[:n, n:2 * n] = np.eye(n)
+    A[n:2 * n, :n] = -K
+    A[n:2 * n, n:2 * n] = -D
+    A[n:2 * n, 2 * n:] = rng.standard_normal((n, na))
+    A[2 * n:, :2 * n] = rng.standard_normal((na, 2 * n))
+    A[2 * n:, 2 * n:] = -5.0 * np.eye(na) + rng.standard_normal((na, na))
+    E = np.eye(2 * n + na)
+    E[n:2 * n, n:2 * n] = M
+    structure = LinearStructure(M=M, K=K, D=D, free=np.arange(n), n_ode2=n)
+    return CoupledLinearSystem(A=A, E=E, structure=structure, T_q=np.zeros((4, n)), T_v=np.zeros((4, n)),
+                               G=np.zeros((n, 4)), y0=np.zeros(4), speed=1.0)
+
+
+def test_modal_projection_on_every_mode_keeps_the_eigenvalues_and_expands_the_vectors():
+    """modal_projection with all n in-vacuo modes is a change of coordinates (q = Phi eta, the
+    structural rows tested with Phi^T, Phi invertible): the eigenvalues of a random coupled
+    system are those of the full pencil (computed here by the QZ algorithm, scipy.linalg.eig(A,
+    E), an independent route) and the expanded eigenvectors (ModalStructure.expand) are the
+    full ones (MAC 1). Measured: eigenvalues within 3e-13 relative, MAC 1 - 1e-14; tolerances
+    1e-10. With fewer modes the projected pencil is the Galerkin one, Phi^T A Phi, computed here
+    from the definition."""
+    import scipy.linalg as sl
+    from mbs_wing.physics.stability import modal_projection, structural_mode_basis
+    rng = np.random.default_rng(3)
+    n, na = 6, 4
+    system = _random_coupled_system(rng, n, na)
+    basis = structural_mode_basis(system.structure, n)
+    _, Phi = basis
+    np.testing.assert_allclose(Phi.T @ system.structure.M @ Phi, np.eye(n), atol=1e-12)
+    modal = modal_projection(system, basis)
+    assert modal.n_q == n
+    lam_full = sl.eig(system.A, system.E, right=False)
+    lam_modal, Z_modal, _ = eigen_with_shares(modal)
+    assert lam_modal.size == lam_full.size
+    for lam in lam_modal:
+        assert np.min(np.abs(lam_full - lam)) <= 1e-10 * abs(lam)
+    _, Z_full, _ = eigen_with_shares(system)
+    lam_ref, _ = system.eigen()
+    for j in range(lam_modal.size):
+        k = np.argmin(np.abs(lam_ref - lam_modal[j]))
+        q = modal.structure.expand(Z_modal[:n, j])
+        mac = abs(np.vdot(q, Z_full[:n, k])) ** 2 / (np.vdot(q, q).real * np.vdot(Z_full[:n, k], Z_full[:n, k]).real)
+        assert mac >= 1.0 - 1e-10
+    # three modes: the Galerkin pencil
+    basis3 = structural_mode_basis(system.structure, 3)
+    _, P = basis3
+    small = modal_projection(system, basis3)
+    T = np.zeros((2 * n + na, 6 + na))
+    T[:n, :3], T[n:2 * n, 3:6], T[2 * n:, 6:] = P, P, np.eye(na)
+    L = T.copy()
+    L[:n, :3] = np.linalg.pinv(P).T          # the kinematic rows q_t = v, tested so that eta_t = eta_v
+    np.testing.assert_allclose(small.A, L.T @ system.A @ T, atol=1e-10 * np.abs(system.A).max())
+    np.testing.assert_allclose(small.E, L.T @ system.E @ T, atol=1e-10)
+
+
+def test_sweep_structural_modes_must_cover_the_tracked_modes(goland):
+    from mbs_wing.errors import InputError
+    with pytest.raises(InputError, match="structural_modes"):
+        sweep(goland.coupling("strip", elements=4), [100.0, 110.0], n_modes=4, static_settings=STATIC,
+              structural_modes=2)
+
+
 @pytest.mark.slow
 @pytest.mark.verification
 def test_goland_strip_flutter_against_goland_1945_and_the_exact_theodorsen_vg(goland):

@@ -22,7 +22,8 @@ from scipy.optimize import linear_sum_assignment
 from .aeroelastic import static_aeroelastic, linearise_coupled
 from .static import StaticSettings
 from .modes import complex_member_motion
-from ..errors import SolverError
+from .linear import LinearStructure
+from ..errors import SolverError, InputError
 
 
 @dataclass
@@ -122,12 +123,14 @@ class _Evaluator:
     static state is an unloaded reference (unloaded_reference), later speeds reuse it and its
     structural linearisation instead of solving again (`reused` counts them)."""
 
-    def __init__(self, coupling, static_settings):
+    def __init__(self, coupling, static_settings, structural_modes=None):
         self.coupling = coupling
         self.static_settings = static_settings
         self.timings = {"static": 0.0, "jacobian": 0.0, "eigen": 0.0}
         self.reference = None     # (state, LinearStructure, load map) of an unloaded reference state
         self.reused = 0
+        self.structural_modes = structural_modes
+        self.modal_basis = None   # (free, Phi) of the first speed's structure (modal_projection)
 
     def __call__(self, speed, vectors=True, eigen=True):
         """(system, lam, Z, share) at speed; Z and share (structural shares) None unless vectors,
@@ -143,6 +146,10 @@ class _Evaluator:
         system = linearise_coupled(cp, state, structure=structure, load_map=load_map)
         if self.reference is None and unloaded_reference(cp, state, system):
             self.reference = (state, system.structure, (system.G, system.T_c))
+        if self.structural_modes is not None:
+            if self.modal_basis is None:
+                self.modal_basis = structural_mode_basis(system.structure, self.structural_modes)
+            system = modal_projection(system, self.modal_basis)
         t2 = time.perf_counter()
         if not eigen:
             lam, Z, share = None, None, None
@@ -165,6 +172,68 @@ class _Evaluator:
             return (system,) + nearest_structural(system, target, max_frequency)
         finally:
             self.timings["eigen"] += time.perf_counter() - t0
+
+
+class ModalStructure(LinearStructure):
+    """A LinearStructure in the coordinates eta of a modal basis Phi (n_free, m) of another
+    (`base`): q_free = Phi eta; M, K, D are Phi^T (M, K, D) Phi and expand maps eta to the full
+    ODE2 vector."""
+
+    def __init__(self, base, Phi):
+        super().__init__(M=Phi.T @ base.M @ Phi, K=Phi.T @ base.K @ Phi, D=Phi.T @ base.D @ Phi,
+                         free=base.free, n_ode2=base.n_ode2)
+        self.base, self.Phi = base, Phi
+
+    def expand(self, x_modal):
+        return self.base.expand(self.Phi @ np.asarray(x_modal))
+
+
+def structural_mode_basis(structure, n_modes):
+    """(free, Phi): the n_modes lowest flexible in-vacuo modes (n_free, n_modes) of a
+    LinearStructure (w^2 > 1e-6, as the sweep's tracked modes), mass-normalised."""
+    from .modes import eigen_ode2
+    w2, X = eigen_ode2(structure.M, structure.K)
+    X = np.real(X[:, w2 > 1e-6][:, :n_modes])
+    if X.shape[1] < n_modes:
+        raise SolverError(f"structural_modes: the structure has only {X.shape[1]} flexible modes, "
+                          f"{n_modes} asked for")
+    mass = np.einsum("ij,ij->j", X, structure.M @ X)
+    return structure.free, X / np.sqrt(mass)[None, :]
+
+
+def modal_projection(system, basis):
+    """CoupledLinearSystem of `system` (states [q, q_t, x_a]) projected on a modal basis of the
+    structure (structural_mode_basis: (free, Phi)): q = Phi eta, q_t = Phi eta_t, the structural
+    equations tested with Phi^T (Galerkin), the aerodynamic states kept; states [eta, eta_t, x_a]
+    and structure a ModalStructure. An opt-in approximation of the beam (a truncated modal
+    basis, as SHARPy's linear flutter analysis uses): its error against the full model is
+    measured, not bounded (benchmarks/peers/speed.py)."""
+    free, Phi = basis
+    if not np.array_equal(free, system.structure.free):
+        raise SolverError("structural_modes: the free coordinates changed along the sweep")
+    n, m = system.n_q, Phi.shape[1]
+    na = system.A.shape[0] - 2 * n
+    A, E = system.A, system.E
+    s = slice(n, 2 * n)
+    A_m = np.zeros((2 * m + na, 2 * m + na))
+    E_m = np.zeros_like(A_m)
+    A_m[:m, m:2 * m] = np.eye(m)
+    E_m[:m, :m] = np.eye(m)
+    A_m[m:2 * m, :m] = Phi.T @ A[s, :n] @ Phi
+    A_m[m:2 * m, m:2 * m] = Phi.T @ A[s, s] @ Phi
+    E_m[m:2 * m, m:2 * m] = Phi.T @ E[s, s] @ Phi
+    if na:
+        A_m[m:2 * m, 2 * m:] = Phi.T @ A[s, 2 * n:]
+        A_m[2 * m:, :m] = A[2 * n:, :n] @ Phi
+        A_m[2 * m:, m:2 * m] = A[2 * n:, s] @ Phi
+        A_m[2 * m:, 2 * m:] = A[2 * n:, 2 * n:]
+        E_m[2 * m:, 2 * m:] = E[2 * n:, 2 * n:]
+    lin = ModalStructure(system.structure, Phi)
+    return replace(system, A=A_m, E=E_m, structure=lin, T_q=system.T_q @ Phi, T_v=system.T_v @ Phi,
+                   G=Phi.T @ system.G,
+                   K_steady=None if system.K_steady is None else Phi.T @ system.K_steady @ Phi,
+                   D_steady=None if system.D_steady is None else Phi.T @ system.D_steady @ Phi,
+                   T_c=None if system.T_c is None else system.T_c @ Phi)
 
 
 def eigen_with_shares(system, shift=0.1234):
@@ -309,7 +378,7 @@ def _unstable(lam):
 
 
 def sweep(coupling, speeds, n_modes=6, max_frequency=None, static_settings=None, refine=True, tolerance=1e-4,
-          progress=None):
+          progress=None, structural_modes=None):
     """Eigenvalues of coupling's aeroelastic system over speeds (m/s, ascending), tracking the
     coupled modes continuing the n_modes lowest structural modes (only eigenvalues with a
     structural share >= STRUCTURAL_SHARE are candidates, assigned by MAC x share, at the first
@@ -317,11 +386,15 @@ def sweep(coupling, speeds, n_modes=6, max_frequency=None, static_settings=None,
     (and refined by bisection to tolerance relative speed when refine). When the first speed is
     already unstable, the unstable eigenvalues are in result.unstable_at_start and flutter is
     None (the flutter speed lies below the range). progress: optional callable
-    progress(done, total, note), called after each speed."""
+    progress(done, total, note), called after each speed. structural_modes: opt-in
+    approximation, the coupled systems projected on that many lowest in-vacuo modes of the first
+    speed's structure (modal_projection; None, the default: the full beam model)."""
     speeds = np.asarray(speeds, dtype=float)
     total = len(speeds)
     static_settings = static_settings or StaticSettings(n_steps=4)
-    ev = _Evaluator(coupling, static_settings)
+    if structural_modes is not None and (int(structural_modes) != structural_modes or structural_modes < n_modes):
+        raise InputError("structural_modes", f"must be an integer >= n_modes ({n_modes}), got {structural_modes!r}")
+    ev = _Evaluator(coupling, static_settings, structural_modes)
     tracked, shares, margins = [], [], []
     prev_vectors = None
     unstable_at_start = []

@@ -304,3 +304,37 @@ def test_sweep_about_the_unloaded_reference_state_reuses_it_with_the_same_result
     assert reused.flutter.frequency_rad_s == pytest.approx(general.flutter.frequency_rad_s, rel=1e-12)
     np.testing.assert_allclose(reused.eigenvalues, general.eigenvalues, rtol=1e-12)
     np.testing.assert_allclose(reused.min_static_stiffness, general.min_static_stiffness, rtol=1e-12)
+
+
+def _patil_flutter_case(**flutter):
+    import tomllib
+    from mbs_wing.pipeline import validate_case
+    with open(Path(__file__).resolve().parents[1] / "cases" / "patil_hale_wing.toml", "rb") as fh:
+        d = tomllib.load(fh)
+    d["analyses"] = {"flutter": {"type": "flutter", "models": ["strip"], "n_modes": 4, "static_steps": 2,
+                                 "elements": 8, "speed_range": [28.0, 44.0, 2.0], **flutter}}
+    d["references"] = []
+    return validate_case(d, name="patil_modal")
+
+
+def test_structural_modes_below_the_tracked_modes_is_named_in_the_case():
+    from mbs_wing.errors import InputError
+    with pytest.raises(InputError) as info:
+        _patil_flutter_case(structural_modes=3)
+    assert info.value.field == "analyses.flutter.structural_modes"
+
+
+def test_flutter_analysis_with_structural_modes_follows_the_full_beam(tmp_path):
+    """The opt-in modal projection ([analyses.flutter] structural_modes) against the same
+    analysis on the full beam (the default, an independent run): Patil wing, strip theory, 8
+    elements (48 coordinates, 32 with mass). Measured with 20 modes: flutter speed 6e-11 and
+    frequency 7e-11 relative, divergence 3e-15 (the modes left out lie far above the flutter
+    frequency); tolerance 1e-6, the sweeps' own refinement being 1e-4."""
+    from mbs_wing.pipeline import run_case
+    full, _ = run_case(_patil_flutter_case(), tmp_path / "full")
+    modal, _ = run_case(_patil_flutter_case(structural_modes=20), tmp_path / "modal")
+    f, m = full["flutter"], modal["flutter"]
+    assert f["strip"]["speed"] is not None
+    assert m["strip"]["speed"] == pytest.approx(f["strip"]["speed"], rel=1e-6)
+    assert m["strip"]["frequency_rad_s"] == pytest.approx(f["strip"]["frequency_rad_s"], rel=1e-6)
+    assert m["divergence"]["strip"]["speed"] == pytest.approx(f["divergence"]["strip"]["speed"], rel=1e-6)

@@ -187,7 +187,10 @@ def pazy_static(work):
 
 
 # ---------------------------------------------------------------------------------- flutter
-def project_flutter(case, vlm_overrides=None):
+def project_flutter(case, vlm_overrides=None, structural_modes=None):
+    """This project's flutter and divergence of the case's [analyses.flutter] with its VLM
+    (vlm_overrides: [aero.vlm] fields changed); structural_modes: the opt-in modal projection of
+    the beam on that many in-vacuo modes (default: the full beam)."""
     from mbs_wing.physics.stability import sweep
     from mbs_wing.physics.static import StaticSettings
     settings = case.analyses["flutter"]
@@ -195,7 +198,8 @@ def project_flutter(case, vlm_overrides=None):
     t0 = time.perf_counter()
     cp = case.coupling("vlm", elements=settings["elements"], vlm_overrides=vlm_overrides)
     sw = sweep(cp, np.arange(first, last + 0.5 * step, step), n_modes=settings["n_modes"],
-               static_settings=StaticSettings(n_steps=settings.get("static_steps", 4)))
+               static_settings=StaticSettings(n_steps=settings.get("static_steps", 4)),
+               structural_modes=structural_modes)
     wall = time.perf_counter() - t0
     flutter = sw.flutter
     return {"flutter": None if flutter is None else {"speed": float(flutter.speed),

@@ -13,7 +13,11 @@ start and the input writing), the ratio SHARPy / project of the wall times (the 
 of its two runs) and of the CPU times, and the load averages before and after. The models and settings are compare.py's: the
 same beam elements, chordwise and spanwise panels; the flutter wakes are 20 chords (Goland, both
 codes) and 40 / 10 chords (Patil, this project / SHARPy). Each project run starts cold: the
-in-process cache of balanced wake reductions is cleared first.
+in-process cache of balanced wake reductions is cleared first. The flutter cases also run the
+project's opt-in modal projection of the beam (`project_modal`: the coupled system on the
+STRUCTURAL_MODES lowest in-vacuo modes of the half wing, SHARPy's route; SHARPy keeps the
+symmetric ones of 2 n_modes full-span modes) twice, bracketing SHARPy likewise, with its flutter
+and divergence errors relative to the full beam of the same run and its own time ratios.
 """
 import argparse
 import json
@@ -90,24 +94,43 @@ def static_speed(name, work):
                     lambda r: {"tip_z_G": r})
 
 
+#: in-vacuo modes of the opt-in modal projection in the flutter cases (half wing)
+STRUCTURAL_MODES = 20
+
+
 def flutter_speed(name, work):
     case_name, sharpy_speeds, wake_chords = compare.FLUTTER[name]
     case = compare.load(case_name)
     settings = case.analyses["flutter"]
     M = case.aero_spec().vlm.n_chordwise
     first = _timed(lambda: compare.project_flutter(case))
+    modal_first = _timed(lambda: compare.project_flutter(case, structural_modes=STRUCTURAL_MODES))
     model, job = compare.sharpy_flutter_job(case, M, sharpy_speeds, wake_chords, 2 * settings["n_modes"])
     sharpy = _sharpy(model, job, Path(work) / job["case_name"])
     second = _timed(lambda: compare.project_flutter(case))
+    modal_second = _timed(lambda: compare.project_flutter(case, structural_modes=STRUCTURAL_MODES))
     aero = case.aero_spec()
     mesh = {"elements_per_half": settings["elements"], "n_chordwise": M,
             "spanwise_per_element": aero.vlm.spanwise_subdivisions,
             "wake_chords": {"project": aero.vlm.wake_length_chords, "sharpy": wake_chords},
             "speeds": {"project": settings["speed_range"], "sharpy": sharpy_speeds}}
     keep = ("flutter", "divergence", "aero_states")
-    return _summary(name, {}, mesh, first, second, {k: sharpy.get(k) for k in ("flutter", "divergence", "states")}
-                    | {k: sharpy[k] for k in ("wall_time_s", "wall_time_total_s", "cpu_time_s", "cpu_time_total_s")},
-                    lambda r: {k: r[k] for k in keep})
+    out = _summary(name, {}, mesh, first, second, {k: sharpy.get(k) for k in ("flutter", "divergence", "states")}
+                   | {k: sharpy[k] for k in ("wall_time_s", "wall_time_total_s", "cpu_time_s", "cpu_time_total_s")},
+                   lambda r: {k: r[k] for k in keep})
+    modal = _summary(name, {}, mesh, modal_first, modal_second, out["sharpy"], lambda r: {k: r[k] for k in keep})
+    full, approx = second[0], modal_second[0]
+    errors = {}
+    if full["flutter"] and approx["flutter"]:
+        errors["flutter_speed"] = approx["flutter"]["speed"] / full["flutter"]["speed"] - 1.0
+        errors["flutter_frequency"] = approx["flutter"]["frequency_rad_s"] / full["flutter"]["frequency_rad_s"] - 1.0
+    if full["divergence"] and approx["divergence"]:
+        errors["divergence_speed"] = approx["divergence"]["speed"] / full["divergence"]["speed"] - 1.0
+    out["project_modal"] = {"structural_modes": STRUCTURAL_MODES, **modal["project"],
+                            "relative_error_against_full_beam": errors,
+                            "wall_time_ratio_sharpy_over_project": modal["wall_time_ratio_sharpy_over_project"],
+                            "cpu_time_ratio_sharpy_over_project": modal["cpu_time_ratio_sharpy_over_project"]}
+    return out
 
 
 def _summary(name, point, mesh, first, second, sharpy, project_result):
@@ -145,6 +168,9 @@ def main(argv=None):
     out["load_average_end"] = os.getloadavg()
     out["summary"] = {name: {"wall_time_ratio_sharpy_over_project": r["wall_time_ratio_sharpy_over_project"],
                              "cpu_time_ratio_sharpy_over_project": r["cpu_time_ratio_sharpy_over_project"]}
+                      | ({"modal_wall_time_ratio_sharpy_over_project": r["project_modal"]["wall_time_ratio_sharpy_over_project"],
+                          "modal_cpu_time_ratio_sharpy_over_project": r["project_modal"]["cpu_time_ratio_sharpy_over_project"]}
+                         if "project_modal" in r else {})
                       for name, r in out["cases"].items()}
     print(json.dumps(out["summary"]), flush=True)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -10,6 +10,7 @@ from ..physics.static import StaticSettings
 from ..schema import Field, Table
 from .aero_fields import SWEEP_FIELDS, UNSTEADY_VARIANTS, check_sweep, unsteady_variants
 from ..progress import QUIET
+from ..errors import InputError
 from .base import AnalysisOutput, AnalysisType, FigureData, speed_range
 from .base import ANY_KEY, LIST, MODEL, OPEN, VALUE
 
@@ -20,6 +21,10 @@ SCHEMA = Table("Flutter and divergence speed sweeps about the static aeroelastic
     Field("convergence_elements", "integers", None, description="beam element counts of the convergence table", ge=1, study=True),
     Field("convergence_chordwise", "integers", None, description="VLM chordwise panel counts of the convergence table", ge=1, study=True),
     Field("convergence_wake_chords", "numbers", None, "chords", "VLM wake lengths of the convergence table", gt=0, study=True),
+    Field("structural_modes", "integer", None, description="opt-in approximation: the coupled systems of the "
+          "sweeps projected on this many lowest in-vacuo modes of the beam (at least n_modes; default: the "
+          "full beam model). Faster eigen-solves; its error against the full beam is the user's to measure "
+          "(20 modes: within 1e-6 of the bundled Goland and Patil VLM flutter speeds)", ge=1),
 ))
 
 
@@ -85,7 +90,8 @@ def convergence_rows(case, kind, settings, speeds, static, progress=QUIET, warni
     for parameter, value, kwargs in grid:
         cp = case.coupling(kind, **kwargs)
         task = progress.task(f"{kind} sweep, {parameter} = {value:g}", len(speeds))
-        sw = sweep(cp, speeds, n_modes=settings["n_modes"], static_settings=static, progress=task.update)
+        sw = sweep(cp, speeds, n_modes=settings["n_modes"], static_settings=static, progress=task.update,
+                   structural_modes=settings["structural_modes"])
         message = unstable_message(sw, f"{kind}, {parameter} = {value:g}")
         if message and warnings is not None:
             warnings.append(message)
@@ -130,7 +136,8 @@ def run(case, name, settings, progress=QUIET):
         cp = case.coupling(kind, elements=settings["elements"])
         result["span_loading"][kind] = span_loading(cp)
         task = progress.task(f"{kind} sweep", len(speeds))
-        sw = sweep(cp, speeds, n_modes=settings["n_modes"], static_settings=static, progress=task.update)
+        sw = sweep(cp, speeds, n_modes=settings["n_modes"], static_settings=static, progress=task.update,
+                   structural_modes=settings["structural_modes"])
         message = unstable_message(sw, kind)
         if message:
             warnings.append(message)
@@ -163,8 +170,8 @@ def run(case, name, settings, progress=QUIET):
         for variant, other in variants.items():
             task = progress.task(f"strip sweep, unsteady {variant}", len(speeds))
             sw = sweep(other.coupling("strip", elements=settings["elements"]), speeds, n_modes=settings["n_modes"],
-                       static_settings=static,
-                       progress=task.update)
+                       static_settings=static, progress=task.update,
+                       structural_modes=settings["structural_modes"])
             message = unstable_message(sw, f"strip, unsteady {variant}")
             if message:
                 warnings.append(message)
@@ -198,4 +205,14 @@ RESULTS = {MODEL: {"speed": VALUE, "frequency_rad_s": VALUE, "unstable_at_first_
                                         "divergence": VALUE}},
            "mesh": OPEN}
 
-ANALYSIS = AnalysisType("flutter", SCHEMA, run, check=check_sweep, outputs=RESULTS)
+def check(case, name, settings):
+    """check_sweep, and structural_modes (when set) at least n_modes."""
+    check_sweep(case, name, settings)
+    modes = settings["structural_modes"]
+    if modes is not None and modes < settings["n_modes"]:
+        raise InputError(f"analyses.{name}.structural_modes", f"{modes} modes cannot hold the n_modes = "
+                         f"{settings['n_modes']} tracked ones: give at least {settings['n_modes']} (or leave it out: "
+                         "the full beam)")
+
+
+ANALYSIS = AnalysisType("flutter", SCHEMA, run, check=check, outputs=RESULTS)

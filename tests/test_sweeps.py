@@ -338,3 +338,19 @@ def test_flutter_analysis_with_structural_modes_follows_the_full_beam(tmp_path):
     assert m["strip"]["speed"] == pytest.approx(f["strip"]["speed"], rel=1e-6)
     assert m["strip"]["frequency_rad_s"] == pytest.approx(f["strip"]["frequency_rad_s"], rel=1e-6)
     assert m["divergence"]["strip"]["speed"] == pytest.approx(f["divergence"]["strip"]["speed"], rel=1e-6)
+
+
+def test_vlm_sweep_on_structural_modes_follows_the_full_beam(goland):
+    """sweep(structural_modes=...) with the unsteady VLM (Goland wing, 8 elements, 4 chordwise
+    panels, 10-chord wake) against the full beam (an independent run of the default path).
+    Measured: flutter speed 1.7e-6 / 1.2e-9 and frequency 1.8e-6 / 0.9e-9 relative with 12 / 24
+    of the 32 finite in-vacuo modes; tolerances 5e-6 (12 modes) and 1e-6 (24)."""
+    overrides = {"n_chordwise": 4, "spanwise_subdivisions": 1, "wake_length_chords": 10.0}
+    speeds = np.arange(150.0, 170.1, 10.0)
+    full = sweep(goland.coupling("vlm", elements=8, vlm_overrides=overrides), speeds, n_modes=4, static_settings=STATIC)
+    for modes, tolerance in ((12, 5e-6), (24, 1e-6)):
+        modal = sweep(goland.coupling("vlm", elements=8, vlm_overrides=overrides), speeds, n_modes=4,
+                      static_settings=STATIC, structural_modes=modes)
+        assert modal.flutter.speed == pytest.approx(full.flutter.speed, rel=tolerance)
+        assert modal.flutter.frequency_rad_s == pytest.approx(full.flutter.frequency_rad_s, rel=tolerance)
+        assert modal.flutter.mode_shape is not None

@@ -329,12 +329,33 @@ def _scale_free_key(*matrices, digits=6):
     return h.hexdigest()
 
 
+def _structure_key(structure, digits=6):
+    """A hash of A = S + U W from its parts, equal exactly when _scale_free_key(A) would be (up to
+    round-off): S, U and W each divided by its largest entry, and the ratio of the scale of S to
+    those of U W (A and c A give the same key; A and S + c U W do not). The parts hold a few
+    per cent of the dense A's entries (the VLM wake: 130 000 of 3.6 million)."""
+    import hashlib
+    S = structure.S.tocsr()
+    S.sort_indices()
+    scales = [float(np.max(np.abs(M))) if M.size else 1.0 for M in (S.data, structure.U, structure.W)]
+    h = hashlib.sha1()
+    h.update(np.array(S.shape, np.int64).tobytes())
+    h.update(S.indptr.astype(np.int64).tobytes())
+    h.update(S.indices.astype(np.int64).tobytes())
+    ratio = scales[0] / ((scales[1] * scales[2]) or 1.0)
+    h.update(np.array([float(f"{ratio:.{digits}g}")]).tobytes())
+    h.update(_scale_free_key(S.data, structure.U, structure.W, digits=digits).encode())
+    return h.hexdigest()
+
+
 def cached_balanced_basis(A, B, C, structure=None) -> BalancedBasis:
     """balanced_basis(A, B, C), kept for the last few models: a model that differs from a kept
     one only by scale factors of A, B and C (the unsteady VLM of the same lattice and flow
     direction at another speed or density, e.g. every coupling of a gust family or a speed
-    sweep) reuses its basis (it balances it up to a constant state scaling)."""
-    key = _scale_free_key(A, B, C)
+    sweep) reuses its basis (it balances it up to a constant state scaling). With structure (A
+    as a SparsePlusLowRank) the key of A comes from its parts (_structure_key)."""
+    key = (_scale_free_key(A, B, C) if structure is None
+           else _structure_key(structure) + _scale_free_key(B, C))
     basis = _BASES.get(key)
     if basis is None:
         basis = balanced_basis(A, B, C, structure)
@@ -403,6 +424,8 @@ def reduce_operator(A, B, C, tolerance=1e-5, order=None, method="residualise", b
         if int(order) < 0:
             raise AeroInputError(f"reduction order: must be >= 0, got {order!r}")
         r = min(int(order), k)
-    A_b = basis.T_l @ np.asarray(A, float) @ basis.T_r
+    # A T_r from the sparse-plus-low-rank parts when given (the dense product is O(n^2 k))
+    A_T_r = structure.matvec(basis.T_r) if structure is not None else np.asarray(A, float) @ basis.T_r
+    A_b = basis.T_l @ A_T_r
     C_b = np.asarray(C, float) @ basis.T_r
     return ReducedOperator(basis, r, method, A_b, C_b)

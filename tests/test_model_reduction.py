@@ -217,3 +217,26 @@ def test_low_rank_sum_of_geometrically_shrinking_blocks_matches_the_product():
     F = total.factor()
     assert F.shape[1] == 12
     assert np.abs(F @ F.T - Z @ Z.T).max() <= 1e-12 * np.abs(Z @ Z.T).max()
+
+
+def test_structured_cache_key_follows_the_scale_of_the_whole_state_matrix():
+    """The balanced-basis cache key of a SparsePlusLowRank A = S + U W (_structure_key) against
+    its definition through the dense A: equal for c A (any split of c between U and W, and the
+    unsteady VLM at another speed, built here), different for S + c U W (not a multiple of A);
+    and the reduced operator from the parts (A T_r from S and U W) against the dense product:
+    balanced A within 1e-10 of its largest entry (measured 3e-12 on this wing: round-off of the
+    directions with the smallest Hankel singular values, whose basis vectors carry 1 / sqrt(sigma))."""
+    import scipy.sparse as sp
+    from aero.model_reduction import SparsePlusLowRank, _structure_key
+    from aero.vlm_unsteady import UnsteadyVLM
+    lattice = vlm_operator(_wing(), n_chordwise=4, mirror_plane="xz").lattice
+    slow, fast = (UnsteadyVLM(lattice, np.array([V, 0.0, 0.0]), 1.0) for V in (1.0, 7.3))
+    a, b = slow.state_matrix_structure(), fast.state_matrix_structure()
+    assert _structure_key(a) == _structure_key(b)
+    assert _structure_key(a) == _structure_key(SparsePlusLowRank(3.0 * a.S, 1.5 * a.U, 2.0 * a.W))
+    assert _structure_key(a) != _structure_key(SparsePlusLowRank(a.S, 2.0 * a.U, a.W))
+    assert _structure_key(a) != _structure_key(SparsePlusLowRank(a.S + sp.identity(a.S.shape[0]), a.U, a.W))
+    ss = slow.state_space("normalwash", "section")
+    dense = reduce_operator(ss.A, ss.B, ss.C, 1e-4)
+    parts = reduce_operator(ss.A, ss.B, ss.C, 1e-4, basis=dense.basis, structure=a)
+    assert np.abs(parts.A_b - dense.A_b).max() <= 1e-10 * np.abs(dense.A_b).max()

@@ -317,10 +317,12 @@ def _patil_flutter_case(**flutter):
     return validate_case(d, name="patil_modal")
 
 
-def test_structural_modes_below_the_tracked_modes_is_named_in_the_case():
+@pytest.mark.parametrize("modes", [3, 49])
+def test_structural_modes_below_the_tracked_modes_or_above_the_coordinates_is_named_in_the_case(modes):
+    """n_modes = 4 tracked modes; 8 elements: 48 free coordinates."""
     from mbs_wing.errors import InputError
     with pytest.raises(InputError) as info:
-        _patil_flutter_case(structural_modes=3)
+        _patil_flutter_case(structural_modes=modes)
     assert info.value.field == "analyses.flutter.structural_modes"
 
 

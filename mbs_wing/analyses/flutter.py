@@ -11,7 +11,7 @@ from ..schema import Field, Table
 from .aero_fields import SWEEP_FIELDS, UNSTEADY_VARIANTS, check_sweep, unsteady_variants
 from ..progress import QUIET
 from ..errors import InputError
-from .base import AnalysisOutput, AnalysisType, FigureData, speed_range
+from .base import AnalysisOutput, AnalysisType, FigureData, check_mode_count, speed_range
 from .base import ANY_KEY, LIST, MODEL, OPEN, VALUE
 
 SCHEMA = Table("Flutter and divergence speed sweeps about the static aeroelastic states.", SWEEP_FIELDS + (
@@ -206,13 +206,16 @@ RESULTS = {MODEL: {"speed": VALUE, "frequency_rad_s": VALUE, "unstable_at_first_
            "mesh": OPEN}
 
 def check(case, name, settings):
-    """check_sweep, and structural_modes (when set) at least n_modes."""
+    """check_sweep, and structural_modes (when set) at least n_modes and at most the free
+    coordinates of the analysis' mesh."""
     check_sweep(case, name, settings)
     modes = settings["structural_modes"]
     if modes is not None and modes < settings["n_modes"]:
         raise InputError(f"analyses.{name}.structural_modes", f"{modes} modes cannot hold the n_modes = "
                          f"{settings['n_modes']} tracked ones: give at least {settings['n_modes']} (or leave it out: "
                          "the full beam)")
+    if modes is not None:
+        check_mode_count(case, modes, f"analyses.{name}.structural_modes", settings["elements"])
 
 
 ANALYSIS = AnalysisType("flutter", SCHEMA, run, check=check, outputs=RESULTS)

@@ -93,6 +93,80 @@ def test_nearest_structural_skips_a_nearer_wake_eigenvalue_and_matches_the_full_
     mac = abs(np.vdot(z, Z_all[:, j])) ** 2 / (np.vdot(z, z).real * np.vdot(Z_all[:, j], Z_all[:, j]).real)
     assert mac >= 1.0 - 1e-10
 
+
+
+def _random_coupled_system(rng, n, na):
+    """A CoupledLinearSystem of n structural coordinates (SPD M and K, damping D) coupled to na
+    stable aerodynamic states, random."""
+    from mbs_wing.physics.linear import LinearStructure
+    X = rng.standard_normal((n, n))
+    M = X @ X.T + n * np.eye(n)
+    Y = rng.standard_normal((n, n))
+    K = 100.0 * (Y @ Y.T + n * np.eye(n))
+    D = 0.02 * K + 0.1 * rng.standard_normal((n, n))
+    A = np.zeros((2 * n + na, 2 * n + na))
+    A[:n, n:2 * n] = np.eye(n)
+    A[n:2 * n, :n] = -K
+    A[n:2 * n, n:2 * n] = -D
+    A[n:2 * n, 2 * n:] = rng.standard_normal((n, na))
+    A[2 * n:, :2 * n] = rng.standard_normal((na, 2 * n))
+    A[2 * n:, 2 * n:] = -5.0 * np.eye(na) + rng.standard_normal((na, na))
+    E = np.eye(2 * n + na)
+    E[n:2 * n, n:2 * n] = M
+    structure = LinearStructure(M=M, K=K, D=D, free=np.arange(n), n_ode2=n)
+    return CoupledLinearSystem(A=A, E=E, structure=structure, T_q=np.zeros((4, n)), T_v=np.zeros((4, n)),
+                               G=np.zeros((n, 4)), y0=np.zeros(4), speed=1.0)
+
+
+def test_modal_projection_on_every_mode_keeps_the_eigenvalues_and_expands_the_vectors():
+    """modal_projection with all n in-vacuo modes is a change of coordinates (q = Phi eta, the
+    structural rows tested with Phi^T, Phi invertible): the eigenvalues of a random coupled
+    system are those of the full pencil (computed here by the QZ algorithm, scipy.linalg.eig(A,
+    E), an independent route) and the expanded eigenvectors (ModalStructure.expand) are the
+    full ones (MAC 1). Measured: eigenvalues within 3e-13 relative, MAC 1 - 1e-14; tolerances
+    1e-10. With fewer modes the projected pencil is the Galerkin one, Phi^T A Phi, computed here
+    from the definition."""
+    import scipy.linalg as sl
+    from mbs_wing.physics.stability import modal_projection, structural_mode_basis
+    rng = np.random.default_rng(3)
+    n, na = 6, 4
+    system = _random_coupled_system(rng, n, na)
+    basis = structural_mode_basis(system.structure, n)
+    _, Phi = basis
+    np.testing.assert_allclose(Phi.T @ system.structure.M @ Phi, np.eye(n), atol=1e-12)
+    modal = modal_projection(system, basis)
+    assert modal.n_q == n
+    lam_full = sl.eig(system.A, system.E, right=False)
+    lam_modal, Z_modal, _ = eigen_with_shares(modal)
+    assert lam_modal.size == lam_full.size
+    for lam in lam_modal:
+        assert np.min(np.abs(lam_full - lam)) <= 1e-10 * abs(lam)
+    _, Z_full, _ = eigen_with_shares(system)
+    lam_ref, _ = system.eigen()
+    for j in range(lam_modal.size):
+        k = np.argmin(np.abs(lam_ref - lam_modal[j]))
+        q = modal.structure.expand(Z_modal[:n, j])
+        mac = abs(np.vdot(q, Z_full[:n, k])) ** 2 / (np.vdot(q, q).real * np.vdot(Z_full[:n, k], Z_full[:n, k]).real)
+        assert mac >= 1.0 - 1e-10
+    # three modes: the Galerkin pencil
+    basis3 = structural_mode_basis(system.structure, 3)
+    _, P = basis3
+    small = modal_projection(system, basis3)
+    T = np.zeros((2 * n + na, 6 + na))
+    T[:n, :3], T[n:2 * n, 3:6], T[2 * n:, 6:] = P, P, np.eye(na)
+    L = T.copy()
+    L[:n, :3] = np.linalg.pinv(P).T          # the kinematic rows q_t = v, tested so that eta_t = eta_v
+    np.testing.assert_allclose(small.A, L.T @ system.A @ T, atol=1e-10 * np.abs(system.A).max())
+    np.testing.assert_allclose(small.E, L.T @ system.E @ T, atol=1e-10)
+
+
+def test_sweep_structural_modes_must_cover_the_tracked_modes(goland):
+    from mbs_wing.errors import InputError
+    with pytest.raises(InputError, match="structural_modes"):
+        sweep(goland.coupling("strip", elements=4), [100.0, 110.0], n_modes=4, static_settings=STATIC,
+              structural_modes=2)
+
+
 @pytest.mark.slow
 @pytest.mark.verification
 def test_goland_strip_flutter_against_goland_1945_and_the_exact_theodorsen_vg(goland):
@@ -205,21 +279,80 @@ def test_sweep_reports_progress_after_each_speed(goland):
     assert calls[0][2] == "V = 100 m/s" and calls[-1][2] == "V = 120 m/s"
 
 
-def test_sweep_about_the_unloaded_reference_state_reuses_it_with_the_same_result(goland, monkeypatch):
+@pytest.mark.parametrize("model", ["strip", "vlm"])
+def test_sweep_about_the_unloaded_reference_state_reuses_it_with_the_same_result(goland, monkeypatch, model):
     """The Goland wing at zero incidence without gravity: its static aeroelastic state is the
     undeformed wing at every speed, so the sweep solves the static problem once and reuses the
-    state and its structural linearisation (stability.unloaded_reference). Against the same
-    sweep with a static solution and a structural linearisation at every speed (an independent
-    run of the general path): flutter speed and frequency, divergence margins and the tracked
-    eigenvalues agree (measured: bitwise equal); tolerance 1e-12 relative (round-off)."""
+    state, its structural linearisation and its generalised load map (the VLM's Kutta-Joukowski
+    loads with their chordwise part and induced drag; stability.unloaded_reference). Against the
+    same sweep with a static solution, a structural linearisation and a load map at every speed
+    (an independent run of the general path): flutter speed and frequency, divergence margins
+    and the tracked eigenvalues agree (measured: bitwise equal); tolerance 1e-12 relative
+    (round-off)."""
     import mbs_wing.physics.stability as stability
-    speeds = np.arange(120.0, 150.1, 10.0)
-    reused = sweep(goland.coupling("strip", elements=8), speeds, n_modes=4, static_settings=STATIC)
+    speeds = np.arange(120.0, 150.1, 10.0) if model == "strip" else np.arange(150.0, 170.1, 10.0)
+    overrides = None if model == "strip" else {"n_chordwise": 4, "spanwise_subdivisions": 1, "wake_length_chords": 10.0}
+    reused = sweep(goland.coupling(model, elements=8, vlm_overrides=overrides), speeds, n_modes=4,
+                   static_settings=STATIC)
     assert reused.reused_reference >= len(speeds) - 1
+    assert reused.flutter is not None
     monkeypatch.setattr(stability, "unloaded_reference", lambda coupling, state, system: False)
-    general = sweep(goland.coupling("strip", elements=8), speeds, n_modes=4, static_settings=STATIC)
+    general = sweep(goland.coupling(model, elements=8, vlm_overrides=overrides), speeds, n_modes=4,
+                    static_settings=STATIC)
     assert general.reused_reference == 0
     assert reused.flutter.speed == pytest.approx(general.flutter.speed, rel=1e-12)
     assert reused.flutter.frequency_rad_s == pytest.approx(general.flutter.frequency_rad_s, rel=1e-12)
     np.testing.assert_allclose(reused.eigenvalues, general.eigenvalues, rtol=1e-12)
     np.testing.assert_allclose(reused.min_static_stiffness, general.min_static_stiffness, rtol=1e-12)
+
+
+def _patil_flutter_case(**flutter):
+    import tomllib
+    from mbs_wing.pipeline import validate_case
+    with open(Path(__file__).resolve().parents[1] / "cases" / "patil_hale_wing.toml", "rb") as fh:
+        d = tomllib.load(fh)
+    d["analyses"] = {"flutter": {"type": "flutter", "models": ["strip"], "n_modes": 4, "static_steps": 2,
+                                 "elements": 8, "speed_range": [28.0, 44.0, 2.0], **flutter}}
+    d["references"] = []
+    return validate_case(d, name="patil_modal")
+
+
+@pytest.mark.parametrize("modes", [3, 49])
+def test_structural_modes_below_the_tracked_modes_or_above_the_coordinates_is_named_in_the_case(modes):
+    """n_modes = 4 tracked modes; 8 elements: 48 free coordinates."""
+    from mbs_wing.errors import InputError
+    with pytest.raises(InputError) as info:
+        _patil_flutter_case(structural_modes=modes)
+    assert info.value.field == "analyses.flutter.structural_modes"
+
+
+def test_flutter_analysis_with_structural_modes_follows_the_full_beam(tmp_path):
+    """The opt-in modal projection ([analyses.flutter] structural_modes) against the same
+    analysis on the full beam (the default, an independent run): Patil wing, strip theory, 8
+    elements (48 coordinates, 32 with mass). Measured with 20 modes: flutter speed 6e-11 and
+    frequency 7e-11 relative, divergence 3e-15 (the modes left out lie far above the flutter
+    frequency); tolerance 1e-6, the sweeps' own refinement being 1e-4."""
+    from mbs_wing.pipeline import run_case
+    full, _ = run_case(_patil_flutter_case(), tmp_path / "full")
+    modal, _ = run_case(_patil_flutter_case(structural_modes=20), tmp_path / "modal")
+    f, m = full["flutter"], modal["flutter"]
+    assert f["strip"]["speed"] is not None
+    assert m["strip"]["speed"] == pytest.approx(f["strip"]["speed"], rel=1e-6)
+    assert m["strip"]["frequency_rad_s"] == pytest.approx(f["strip"]["frequency_rad_s"], rel=1e-6)
+    assert m["divergence"]["strip"]["speed"] == pytest.approx(f["divergence"]["strip"]["speed"], rel=1e-6)
+
+
+def test_vlm_sweep_on_structural_modes_follows_the_full_beam(goland):
+    """sweep(structural_modes=...) with the unsteady VLM (Goland wing, 8 elements, 4 chordwise
+    panels, 10-chord wake) against the full beam (an independent run of the default path).
+    Measured: flutter speed 1.7e-6 / 1.2e-9 and frequency 1.8e-6 / 0.9e-9 relative with 12 / 24
+    of the 32 finite in-vacuo modes; tolerances 5e-6 (12 modes) and 1e-6 (24)."""
+    overrides = {"n_chordwise": 4, "spanwise_subdivisions": 1, "wake_length_chords": 10.0}
+    speeds = np.arange(150.0, 170.1, 10.0)
+    full = sweep(goland.coupling("vlm", elements=8, vlm_overrides=overrides), speeds, n_modes=4, static_settings=STATIC)
+    for modes, tolerance in ((12, 5e-6), (24, 1e-6)):
+        modal = sweep(goland.coupling("vlm", elements=8, vlm_overrides=overrides), speeds, n_modes=4,
+                      static_settings=STATIC, structural_modes=modes)
+        assert modal.flutter.speed == pytest.approx(full.flutter.speed, rel=tolerance)
+        assert modal.flutter.frequency_rad_s == pytest.approx(full.flutter.frequency_rad_s, rel=tolerance)
+        assert modal.flutter.mode_shape is not None

@@ -158,6 +158,7 @@ class AeroCoupling:
         self.evaluations = 0
         self.ode1_node = None
         self.added_mass_object = None
+        self.lattice_tracker = None   # time runs on a lattice that follows the wing (enable_unsteady)
         self.point_drags = (np.zeros(0, int), np.zeros((0, 3)), np.zeros(0))
         self._add_loads()
         model.assemble()
@@ -336,19 +337,25 @@ class AeroCoupling:
         operator follows the deformed geometry and the shape moved by more than its tolerance
         (GeometricOperator.follow; LatticeFoldError if the shape folds the lattice); the steady
         gain, the state space and the gust operator then belong to the new geometry. Returns True
-        when rebuilt. With the time-domain states enabled the operator keeps its geometry (the
-        wake states of another lattice would lose their meaning)."""
+        when rebuilt. With the time-domain states enabled this keeps the operator (time runs follow
+        the wing through lattice_tracking, which carries the wake states across)."""
         follow = getattr(self.operator, "follow", None)
         if follow is None or self.ode1_node is not None:
             return False
         if not follow(self.operator.geometry.sections(configuration), where):
             return False
+        self.adopt_operator_geometry(configuration)
+        return True
+
+    def adopt_operator_geometry(self, configuration=CFG.Current):
+        """After the operator was rebuilt on the member's shape in `configuration` (follow_geometry,
+        or a time run's lattice_tracking.LatticeTracker): the steady gain, the state space (and its
+        Exudyn ODE1 matrix) and the gust operator of the new geometry."""
         # the strip frames of the shape the lattice now belongs to (the gust points are placed
         # from them: fixed in their strip's section frame)
         self._operator_frames = self.frames(configuration)
         self._jacobian_cache = {}
         self.set_flow(self.flow)
-        return True
 
     def steady_gain_on(self, sections):
         """Steady gain (2N, 2N) at the current flow of the operator rebuilt on `sections` (aero
@@ -779,6 +786,9 @@ class AeroCoupling:
                 nodeNumbers=[self.ode1_node], rhsVector=[0.0] * na, **self._ode1_matrix_parameters()))
         self._mode = "unsteady"
         self.model.assemble()
+        # time runs rebuild a lattice that follows the deformed wing (lattice_tracking)
+        from .lattice_tracking import track_lattice
+        self.lattice_tracker = track_lattice(self)
 
     def _ode1_matrix_parameters(self):
         """ObjectGenericODE1 parameters carrying A of the current flow: dx/dt = A x + B u."""

@@ -67,6 +67,7 @@ def simulate(model, settings: DynamicSettings = None, outputs: Dict[str, Callabl
 
     outputs: name -> f(model) returning an array, evaluated at t = 0 and every output_every steps.
     progress: optional callable progress(done, total, note) with the steps done and their total.
+    After every step the model's time_step_hooks are called with the time (not at t = 0).
     Returns a TimeHistory; a step that fails raises SolverError with the history up to then."""
     settings = settings or DynamicSettings()
     settings.validate()
@@ -95,6 +96,7 @@ def simulate(model, settings: DynamicSettings = None, outputs: Dict[str, Callabl
 
     times, records, coords = [], {k: [] for k in outputs}, []
     counter = [0]
+    hooks = tuple(getattr(model, "time_step_hooks", ()))
 
     n_steps = ti.numberOfSteps
 
@@ -105,6 +107,9 @@ def simulate(model, settings: DynamicSettings = None, outputs: Dict[str, Callabl
             progress(min(int(round(t / settings.step_size)), n_steps), n_steps, f"t = {t:.4g} s")
         if times and t <= times[-1]:
             return True
+        if t > 0.0:
+            for hook in hooks:
+                hook(t)
         if counter[0] % settings.output_every == 0:
             times.append(float(t))
             for k, f in outputs.items():

@@ -169,7 +169,8 @@ class BeamModel:
     """A built Exudyn model. Attributes: mbs, SC, spec, members (name -> MemberHandle),
     body_node / body_object (free-floating body or None), fixed_coordinates (ODE2 indices held
     by clamps), load_numbers (name -> Exudyn load numbers), load_factor (static ramp set by the
-    solvers; time functions are used in dynamics)."""
+    solvers; time functions are used in dynamics), time_step_hooks (callables hook(t) that
+    dynamic.simulate calls after every time step, e.g. a lattice that follows the wing)."""
 
     def __init__(self, spec: ModelSpec):
         self.spec = spec
@@ -185,6 +186,7 @@ class BeamModel:
         self.offset_mass_objects = []
         self.section_connectors = []
         self.load_numbers = {}
+        self.time_step_hooks = []
         self._static_loading = False
         self._ground_node = self.mbs.AddNode(eii.NodePointGround(referenceCoordinates=[0, 0, 0]))
         self._ground_marker = self.mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=self._ground_node, coordinate=0))

@@ -9,6 +9,7 @@ from scipy.optimize import curve_fit
 
 from .aeroelastic import static_aeroelastic, linearise_coupled
 from .dynamic import simulate, DynamicSettings
+from .lattice_tracking import time_domain_geometry
 from ..errors import InputError
 
 
@@ -252,8 +253,9 @@ class GustResponse:
     (nz,) input vectors of the flap / thrust inputs; static: output values at the static state;
     coordinates: (k, n_ode2) ODE2 coordinates of the nonlinear run at t_nonlinear (with
     record_coordinates), else None; trim: the TrimResult of a free-flight run, else None;
-    aero_states: {count, reduction} the aerodynamic states integrated and their balanced
-    reduction (AeroCoupling.state_reduction, None with every state kept)."""
+    aero_states: {count, reduction, geometry} the aerodynamic states integrated, their balanced
+    reduction (AeroCoupling.state_reduction, None with every state kept) and the geometry of the
+    run's operators (lattice_tracking.time_domain_geometry: rebuilds and their times)."""
 
     t_nonlinear: np.ndarray
     nonlinear: dict
@@ -367,7 +369,8 @@ def _respond(coupling, state, system, inputs: ResponseInputs, outputs, t_end, st
         q_hist = history.q if record_coordinates else None
     return GustResponse(t_nl, nonlin, t_lin, linear, wall_nl, wall_lin, system, B_w, B_wd,
                         {k: float(y0[i]) for i, k in enumerate(names)}, q_hist, B_u, trim,
-                        {"count": int(coupling.ss.n_states), "reduction": coupling.state_reduction})
+                        {"count": int(coupling.ss.n_states), "reduction": coupling.state_reduction,
+                         "geometry": time_domain_geometry(coupling)})
 
 
 def gust_response(coupling, gust, t_end=4.0, step_size=2e-3, n_chord=4, outputs=None, relative_tolerance=1e-6,

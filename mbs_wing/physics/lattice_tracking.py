@@ -1,0 +1,247 @@
+"""Time-domain runs on a vortex lattice that follows the deformed wing.
+
+A coupling whose operator follows the deformed geometry (the VLM's GeometricOperator under
+[aero.vlm] geometry = 'deformed') starts a time run with the operator of its static (or trim)
+state. `LatticeTracker.after_step` checks, at the end of every time step, the largest
+panel-corner displacement of the member's current shape from the shape the operator was built on
+(the span stations' leading and trailing edges, mean chords, less their mean displacement: a
+translated lattice has the same operator; a few Exudyn node outputs and one vectorised norm).
+When it exceeds the tolerance (the rule's geometry_tolerance) the operator is
+rebuilt on the current shape and the integration goes on with it:
+
+* the wake keeps its discretisation: the rebuilt lattice sheds into wake rings at the same
+  distances behind the trailing edge (the first operator's wake panel edges, in metres), so each
+  wake state is the circulation of the same ring before and after;
+* with the balanced wake reduction, the rebuilt full model (A, B, C of the new lattice) is
+  projected onto the balanced basis of the first operator (x_b = T_l x_full, x_full ~ T_r x_b)
+  and reduced to the same order by the same method. The reduced states then keep their meaning,
+  the same combinations of wake-ring circulations, and carry across unchanged: what is conserved
+  is the wake's shed circulation (the full wake's exactly; the reduced one's as far as the
+  basis represents it). The bound circulation Gamma_b = P_b x + Q_b w is algebraic: it is solved
+  again on the new lattice, so the loads change by the effect of the lattice's move (of the order
+  of the tolerance), measured at every rebuild (`load_jump`: the largest change of the strip
+  normal forces just before and just after, relative to their largest value);
+* the steady gain (the free-flight increment's reference) and the gust operator (its points fixed
+  in the strips' section frames of the new shape) follow the new operator; the added mass (the
+  acceleration part of E du/dt, an Exudyn mass matrix of the initial state) stays as it was, as
+  in runs without rebuilding.
+
+Each rebuild is recorded (`summary()`: time, displacement, load jump, the projected reduced
+model's steady-gain error against the exact gain of the new lattice with check_steady_gain)
+together with the geometry every operator of the run belongs to.
+"""
+from dataclasses import replace
+
+import numpy as np
+import exudyn as exu
+
+from aero.model_reduction import ReducedOperator, cached_balanced_basis
+from aero.vlm_unsteady import StateSpace, UnsteadyVLM, WakeSettings
+
+from .aero_geometry import edge_points
+
+CFG = exu.ConfigurationType
+
+
+class _UnitFlow:
+    """Unit speed and density along a direction (the operator's scale-free model)."""
+
+    def __init__(self, direction_G):
+        self.velocity_G = np.asarray(direction_G, float)
+        self.speed, self.density = 1.0, 1.0
+
+
+class ProjectedProvider:
+    """The VLM provider (aero.interface.vlm_operator's interface) of a lattice rebuilt during a
+    time run: the new lattice's full model on the first operator's wake edges, reduced in the first
+    operator's balanced basis (or unreduced when the first was). `provider` is the new lattice's
+    plain provider (lattice, gust points, its own exact steady gain)."""
+
+    def __init__(self, provider, tracker):
+        self._plain = provider
+        self._tracker = tracker
+        self.lattice = provider.lattice
+        self.gust_points = provider.gust_points
+        self._W_kin = self.lattice.kinematics_to_normalwash()
+        self._units = {}
+        self.reduction = tracker.reduction
+
+    def unsteady_model(self, flow):
+        return UnsteadyVLM(self.lattice, np.asarray(flow.velocity_G, float), float(flow.density),
+                           wake=self._tracker.pinned_wake(self.lattice))
+
+    def _unit(self, flow):
+        v = np.asarray(flow.velocity_G, float)
+        e_v = v / np.linalg.norm(v)
+        key = tuple(np.round(e_v, 12))
+        if key not in self._units:
+            self._units = {key: self._tracker.unit_model(self.lattice, e_v)}
+        return self._units[key], float(np.linalg.norm(v)), float(flow.density)
+
+    def normalwash_state_space(self, flow):
+        ss, V, rho = self._unit(flow)
+        return StateSpace(V * ss.A, V * ss.B, rho * V * ss.C, rho * V * ss.D, rho * ss.E, "normalwash", "section")
+
+    def __call__(self, flow):
+        return self.normalwash_state_space(flow).with_input_map(self._W_kin, "kinematics")
+
+    def steady_gain(self, flow):
+        """The steady gain of the run's (projected) model: its aerodynamic states are in
+        equilibrium with it, so a free flight's unsteady increment C x + (D - D_ss) u vanishes in
+        steady flow (the new lattice's exact gain: exact_steady_gain)."""
+        return self(flow).steady_gain()
+
+    def exact_steady_gain(self, flow):
+        return np.asarray(self._plain.steady_gain(flow), float)
+
+
+class LatticeTracker:
+    """Follows the deformed wing with the operator of `coupling` during time runs (module
+    docstring). tolerance: mean chords (default: the operator's geometry_tolerance)."""
+
+    def __init__(self, coupling, tolerance=None):
+        self.coupling = coupling
+        self.operator = coupling.operator
+        self.tolerance = float(self.operator.rule.tolerance if tolerance is None else tolerance)
+        self.initial = dict(coupling.aero_geometry)
+        self.reduction = coupling.state_reduction
+        self.events = []
+        # also measure each rebuilt reduced model's steady gain against the new lattice's exact one
+        # (a steady solve of the lattice per rebuild: for checks)
+        self.check_steady_gain = False
+        self._first = None    # the first operator's model, wake and basis (at the first rebuild)
+
+    @staticmethod
+    def applies(coupling):
+        """True for an operator that follows the deformed geometry and has wake states to carry."""
+        op = coupling.operator
+        rule = getattr(op, "rule", None)
+        return (rule is not None and rule.geometry == "deformed" and hasattr(op, "follow")
+                and getattr(op, "normalwash_state_space", None) is not None and coupling.ss.n_states > 0)
+
+    # ------------------------------------------------------------ the first operator
+    def _first_model(self):
+        """The first operator's unit-flow model along the flow, its wake edges and (with the
+        reduction) its balanced basis (the one its reduction used: cached by content)."""
+        if self._first is None:
+            flow = self.coupling.flow
+            e_v = np.asarray(flow.velocity_G, float) / flow.speed
+            model = self.operator.unsteady_model(_UnitFlow(e_v))
+            first = {"model": model, "direction": e_v, "basis": None}
+            if self.reduction is not None:
+                full = model.state_space("normalwash", "section")
+                first["basis"] = cached_balanced_basis(full.A, full.B, full.C, model.state_matrix_structure())
+            self._first = first
+        return self._first
+
+    def pinned_wake(self, lattice):
+        """WakeSettings that give `lattice` the first operator's wake edges (m)."""
+        model = self._first_model()["model"]
+        cbar = lattice.mean_chord
+        return replace(WakeSettings(**vars(model.wake)), length_chords=float(model.edges[-1]) / cbar,
+                       first_panel_chords=float(model.edges[1] - model.edges[0]) / cbar, n_panels=model.K)
+
+    def unit_model(self, lattice, e_v):
+        """Normalwash state space at unit speed and density of `lattice` on the pinned wake,
+        reduced in the first operator's basis to its order (or full)."""
+        first = self._first_model()
+        model = UnsteadyVLM(lattice, e_v, 1.0, wake=self.pinned_wake(lattice))
+        if model.K != first["model"].K or not np.allclose(model.edges, first["model"].edges, rtol=1e-12, atol=0.0):
+            raise RuntimeError("the rebuilt lattice's wake rings differ from the first operator's")
+        full = model.state_space("normalwash", "section")
+        basis = first["basis"]
+        if basis is None:
+            return full
+        # A T_r through A's structure (the wake's sparse transport plus the trailing-edge feedback)
+        structure = model.state_matrix_structure()
+        AT_r = structure.S @ basis.T_r + structure.U @ (structure.W @ basis.T_r)
+        A_b = basis.T_l @ AT_r
+        C_b = full.C @ basis.T_r
+        rom = ReducedOperator(basis, int(self.reduction["states"]), self.reduction["method"], A_b, C_b)
+        A, B, C, D = rom.matrices(full.B, full.D)
+        return StateSpace(A, B, C, D, full.E, "normalwash", "section")
+
+    # ------------------------------------------------------------ stepping
+    def moved(self, sections):
+        """Largest panel-corner displacement (mean chords) of `sections` from the operator's
+        geometry after removing the corners' mean displacement: a common translation of the lattice
+        (its wake shed along the same free stream) leaves every influence coefficient, and so the
+        operator, as it is."""
+        op = self.operator
+        d = np.concatenate([p - q for p, q in zip(edge_points(sections), edge_points(op.sections))])
+        d -= d.mean(axis=0)
+        return float(np.sqrt(np.einsum("ij,ij->i", d, d).max()) / op.geometry.mean_chord)
+
+    def after_step(self, t):
+        """Rebuild the operator on the current shape if its shape moved by more than the tolerance."""
+        sections = self.operator.geometry.sections()
+        moved = self.moved(sections)
+        if moved > self.tolerance:
+            self.rebuild(sections, float(t), moved)
+
+    def rebuild(self, sections, t, moved):
+        cp = self.coupling
+        op = self.operator
+        op.geometry.check_folds(sections, op.where)
+        self._first_model()   # of the operator still in place
+        N = cp.n_strips
+        y_before = cp.strip_outputs(t)[:N]
+        provider = ProjectedProvider(op._build(sections), self)
+        # the GeometricOperator now belongs to `sections` (what its follow() does, with the
+        # projected provider in place of a freshly reduced one)
+        op._provider = provider
+        op.sections = sections
+        op.built_at = op.geometry.displacement(sections)
+        op.rebuilds += 1
+        cp.adopt_operator_geometry()
+        # the ODE1 rates of the new operator at the carried states (Exudyn's next trapezoidal step)
+        cp.model.mbs.systemData.SetODE1Coordinates_t(np.asarray(cp.aero_state_rates(t)), CFG.Current)
+        y_after = cp.strip_outputs(t)[:N]
+        scale = max(float(np.abs(y_before).max()), 1e-300)
+        event = {"t": t, "moved_chords": float(moved), "built_at_displacement": float(op.built_at),
+                 "load_jump": float(np.abs(y_after - y_before).max() / scale)}
+        if self.check_steady_gain:
+            exact = provider.exact_steady_gain(cp.flow)
+            event["steady_gain_error"] = float(np.abs(cp.D_ss - exact).max() / np.abs(exact).max())
+        self.events.append(event)
+
+    def summary(self):
+        """{follows: True, tolerance (mean chords), rebuilds, rebuild_times (s), operators: the
+        geometry of each operator of the run (the first: the static state's; then one per rebuild
+        with its time, displacement from the reference and from the previous operator (mean
+        chords), load jump and steady-gain error), carried: what the rebuilds conserve}."""
+        operators = [dict(self.initial, t_from=0.0)]
+        for e in self.events:
+            operators.append({"aero_geometry": "deformed", "t_from": e["t"],
+                              "built_at_displacement": e["built_at_displacement"],
+                              "moved_from_previous": e["moved_chords"], "load_jump": e["load_jump"],
+                              **({"steady_gain_error": e["steady_gain_error"]} if "steady_gain_error" in e else {})})
+        return {"follows": True, "tolerance": self.tolerance, "rebuilds": len(self.events),
+                "rebuild_times": [e["t"] for e in self.events],
+                "max_load_jump": max((e["load_jump"] for e in self.events), default=0.0),
+                "carried": "wake-ring circulations (same rings; reduced states in the first operator's balanced basis)",
+                "operators": operators}
+
+
+def track_lattice(coupling):
+    """A LatticeTracker for `coupling` registered as a time-step hook of its model, or None when
+    its operator does not follow the deformed geometry. The tolerance is the operator's
+    `time_domain_tolerance` when set (mean chords; a very large value keeps the static state's
+    operator throughout), else its geometry_tolerance."""
+    if not LatticeTracker.applies(coupling):
+        return None
+    tracker = LatticeTracker(coupling, getattr(coupling.operator, "time_domain_tolerance", None))
+    hooks = coupling.model.time_step_hooks
+    # one tracker per coupling: a coupling enabled again replaces its earlier one
+    hooks[:] = [h for h in hooks if getattr(getattr(h, "__self__", None), "coupling", None) is not coupling]
+    hooks.append(tracker.after_step)
+    return tracker
+
+
+def time_domain_geometry(coupling):
+    """The geometry record of a time run for result JSON: the tracker's summary, or the
+    operator's geometry (AeroCoupling.aero_geometry) with follows False."""
+    tracker = getattr(coupling, "lattice_tracker", None)
+    if tracker is None:
+        return dict(coupling.aero_geometry, follows=False)
+    return tracker.summary()

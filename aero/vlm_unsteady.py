@@ -348,33 +348,17 @@ class UnsteadyVLM:
     # ---------------------------------------------------------------- assembly
     @limited
     def _assemble(self):
+        self._assemble_circulation()
         lat, K, V = self.lattice, self.K, self.V
-        X, N = lat.colloc_G, self.normals_G
-        P = lat.n_panels
-        self.aic_bb = aic_bound(lat, X, N)
-        self.aic_bw_blocks = aic_wake_grids(lat, X, N, self.wake_grids)   # (P, K, Ns) each
-        self.aic_bw = np.hstack([b.reshape(P, -1) for b in self.aic_bw_blocks])
         nx = self.aic_bw.shape[1]
-        self.lu_bb = sla.lu_factor(self.aic_bb)
-        inv = sla.lu_solve(self.lu_bb, np.eye(P))
-        self.Qb = -inv                                   # Gamma_b = Pb x + Qb w
-        self.Pb = -inv @ self.aic_bw
         # delay shift: half the trailing-edge bound panel length (mean over the surfaces)
         te_len = _chordwise_panel_lengths(lat)[0]
         self.Wd, self.w0 = transport_matrices(self.edges, self.wake.convection_order, 0.5 * te_len)
-        # TE selection and transport
-        te_idx, x_off = [], []
-        off = 0
-        for s in lat.surfaces:
-            te_idx.append(te_panel_indices(s))
-            x_off.append(off)
-            off += K * s.n_spanwise
-        self.te_idx = np.concatenate(te_idx)
-        self.x_offsets = x_off
+        # transport
         A_T = np.zeros((nx, nx))
         T0 = np.zeros((nx, self.te_idx.size))
         col = 0
-        for s, xo in zip(lat.surfaces, x_off):
+        for s, xo in zip(lat.surfaces, self.x_offsets):
             Ns = s.n_spanwise
             A_T[xo:xo + K * Ns, xo:xo + K * Ns] = -V * np.kron(self.Wd, np.eye(Ns))
             rows = xo + np.arange(K)[:, None] * Ns + np.arange(Ns)[None, :]
@@ -384,6 +368,29 @@ class UnsteadyVLM:
         self.T0 = T0
         self.A = A_T + T0 @ self.Pb[self.te_idx]
         self.B = T0 @ self.Qb[self.te_idx]
+
+    def _assemble_circulation(self):
+        """The lattice's part of the model (the wake transport aside): influence coefficients,
+        bound circulation Gamma_b = Pb x + Qb w, trailing-edge panels te_idx, the surfaces' state
+        offsets and the section-load matrices G_circ, G_rate."""
+        lat, K = self.lattice, self.K
+        X, N = lat.colloc_G, self.normals_G
+        P = lat.n_panels
+        self.aic_bb = aic_bound(lat, X, N)
+        self.aic_bw_blocks = aic_wake_grids(lat, X, N, self.wake_grids)   # (P, K, Ns) each
+        self.aic_bw = np.hstack([b.reshape(P, -1) for b in self.aic_bw_blocks])
+        self.lu_bb = sla.lu_factor(self.aic_bb)
+        inv = sla.lu_solve(self.lu_bb, np.eye(P))
+        self.Qb = -inv                                   # Gamma_b = Pb x + Qb w
+        self.Pb = -inv @ self.aic_bw
+        te_idx, x_off = [], []
+        off = 0
+        for s in lat.surfaces:
+            te_idx.append(te_panel_indices(s))
+            x_off.append(off)
+            off += K * s.n_spanwise
+        self.te_idx = np.concatenate(te_idx)
+        self.x_offsets = x_off
         self.G_circ, self.G_rate = self._output_matrices("section")
 
     def _wing_part_geometry(self):

@@ -10,8 +10,12 @@ When it exceeds the tolerance (the rule's geometry_tolerance) the operator is
 rebuilt on the current shape and the integration goes on with it:
 
 * the wake keeps its discretisation: the rebuilt lattice sheds into wake rings at the same
-  distances behind the trailing edge (the first operator's wake panel edges, in metres), so each
-  wake state is the circulation of the same ring before and after;
+  distances behind the trailing edge (the first operator's wake panel edges, in metres), with the
+  same transport (its trailing-edge delay of half the first lattice's trailing-edge panel: a
+  deformed lattice's differs by its spanwise interpolation only, measured 4e-7 relative on the
+  Patil wing bent by 0.3 chords, which moves the reduced matrices by 2e-7 and the steady gain
+  not at all), so each wake state is the circulation of the same ring before and after and only
+  the lattice's part is assembled again (influence coefficients and section loads);
 * with the balanced wake reduction, the rebuilt full model (A, B, C of the new lattice) is
   projected onto the balanced basis of the first operator (x_b = T_l x_full, x_full ~ T_r x_b)
   and reduced to the same order by the same method. The reduced states then keep their meaning,
@@ -35,7 +39,7 @@ from dataclasses import replace
 import numpy as np
 import exudyn as exu
 
-from aero.model_reduction import ReducedOperator, cached_balanced_basis
+from aero.model_reduction import BalancedBasis, ReducedOperator, cached_balanced_basis
 from aero.vlm_unsteady import StateSpace, UnsteadyVLM, WakeSettings
 
 from .aero_geometry import edge_points
@@ -49,6 +53,14 @@ class _UnitFlow:
     def __init__(self, direction_G):
         self.velocity_G = np.asarray(direction_G, float)
         self.speed, self.density = 1.0, 1.0
+
+
+class _LatticePart(UnsteadyVLM):
+    """The lattice's part of an UnsteadyVLM (influence coefficients, bound circulation, section
+    loads) without its wake transport: a rebuilt lattice takes the first operator's."""
+
+    def _assemble(self):
+        self._assemble_circulation()
 
 
 class ProjectedProvider:
@@ -141,25 +153,49 @@ class LatticeTracker:
         return replace(WakeSettings(**vars(model.wake)), length_chords=float(model.edges[-1]) / cbar,
                        first_panel_chords=float(model.edges[1] - model.edges[0]) / cbar, n_panels=model.K)
 
+    def _transport(self):
+        """The first operator's wake transport (A_T, T0: A = A_T + T0 Pb[te], B = T0 Qb[te]) and,
+        with the reduction, its products with the balanced basis (computed once)."""
+        first = self._first_model()
+        if "A_T T_r" not in first and first["basis"] is not None:
+            m, basis = first["model"], first["basis"]
+            first["A_T T_r"] = m.A_T @ basis.T_r
+            first["T_l A_T T_r"] = basis.T_l @ first["A_T T_r"]
+            first["T_l T0"] = basis.T_l @ m.T0
+        return first
+
     def unit_model(self, lattice, e_v):
         """Normalwash state space at unit speed and density of `lattice` on the pinned wake,
-        reduced in the first operator's basis to its order (or full)."""
-        first = self._first_model()
-        model = UnsteadyVLM(lattice, e_v, 1.0, wake=self.pinned_wake(lattice))
-        if model.K != first["model"].K or not np.allclose(model.edges, first["model"].edges, rtol=1e-12, atol=0.0):
+        reduced in the first operator's basis to its order (or full).
+
+        The wake's transport (its ring edges and the trailing-edge delay) is the first operator's,
+        so only the lattice's part is assembled (influence coefficients, Gamma_b = Pb x + Qb w,
+        section-load matrices) and the reduced matrices come from products with the basis:
+        A_b = T_l A_T T_r + (T_l T0)(Pb[te] T_r), B_b = (T_l T0) Qb[te],
+        C_b = G_circ Pb T_r + G_rate Pb A T_r, D = G_circ Qb + G_rate Pb B, E = G_rate Qb (the
+        lattice's state_space in the basis, without its dense A)."""
+        first = self._transport()
+        part = _LatticePart(lattice, e_v, 1.0, wake=self.pinned_wake(lattice))
+        if part.K != first["model"].K or not np.allclose(part.edges, first["model"].edges, rtol=1e-12, atol=0.0) \
+                or not np.array_equal(part.te_idx, first["model"].te_idx):
             raise RuntimeError("the rebuilt lattice's wake rings differ from the first operator's")
-        full = model.state_space("normalwash", "section")
-        basis = first["basis"]
+        m0, basis = first["model"], first["basis"]
+        te = part.te_idx
+        GrPb = part.G_rate @ part.Pb
+        D = part.G_circ @ part.Qb + (GrPb @ m0.T0) @ part.Qb[te]
+        E = part.G_rate @ part.Qb
         if basis is None:
-            return full
-        # A T_r through A's structure (the wake's sparse transport plus the trailing-edge feedback)
-        structure = model.state_matrix_structure()
-        AT_r = structure.S @ basis.T_r + structure.U @ (structure.W @ basis.T_r)
-        A_b = basis.T_l @ AT_r
-        C_b = full.C @ basis.T_r
-        rom = ReducedOperator(basis, int(self.reduction["states"]), self.reduction["method"], A_b, C_b)
-        A, B, C, D = rom.matrices(full.B, full.D)
-        return StateSpace(A, B, C, D, full.E, "normalwash", "section")
+            A = m0.A_T + m0.T0 @ part.Pb[te]
+            return StateSpace(A, m0.T0 @ part.Qb[te], part.G_circ @ part.Pb + GrPb @ A, D, E, "normalwash", "section")
+        PbT = part.Pb @ basis.T_r
+        A_b = first["T_l A_T T_r"] + first["T_l T0"] @ PbT[te]
+        B_b = first["T_l T0"] @ part.Qb[te]
+        C_b = part.G_circ @ PbT + GrPb @ (first["A_T T_r"] + m0.T0 @ PbT[te])
+        # A_b, B_b and C_b are already in the balanced coordinates: reduce with an identity basis
+        balanced = BalancedBasis(basis.hsv, np.eye(A_b.shape[0]), np.eye(A_b.shape[0]))
+        rom = ReducedOperator(balanced, int(self.reduction["states"]), self.reduction["method"], A_b, C_b)
+        A, B, C, D = rom.matrices(B_b, D)
+        return StateSpace(A, B, C, D, E, "normalwash", "section")
 
     # ------------------------------------------------------------ stepping
     def moved(self, sections):
@@ -186,6 +222,7 @@ class LatticeTracker:
         self._first_model()   # of the operator still in place
         N = cp.n_strips
         y_before = cp.strip_outputs(t)[:N]
+        D_before = cp.D_ss
         provider = ProjectedProvider(op._build(sections), self)
         # the GeometricOperator now belongs to `sections` (what its follow() does, with the
         # projected provider in place of a freshly reduced one)
@@ -199,7 +236,9 @@ class LatticeTracker:
         y_after = cp.strip_outputs(t)[:N]
         scale = max(float(np.abs(y_before).max()), 1e-300)
         event = {"t": t, "moved_chords": float(moved), "built_at_displacement": float(op.built_at),
-                 "load_jump": float(np.abs(y_after - y_before).max() / scale)}
+                 "load_jump": float(np.abs(y_after - y_before).max() / scale),
+                 # what the lattice's move alone does to the steady loads of the present inputs
+                 "steady_load_change": float(np.abs(((cp.D_ss - D_before) @ cp.kinematics(None, t))[:N]).max() / scale)}
         if self.check_steady_gain:
             exact = provider.exact_steady_gain(cp.flow)
             event["steady_gain_error"] = float(np.abs(cp.D_ss - exact).max() / np.abs(exact).max())
@@ -215,6 +254,7 @@ class LatticeTracker:
             operators.append({"aero_geometry": "deformed", "t_from": e["t"],
                               "built_at_displacement": e["built_at_displacement"],
                               "moved_from_previous": e["moved_chords"], "load_jump": e["load_jump"],
+                              "steady_load_change": e["steady_load_change"],
                               **({"steady_gain_error": e["steady_gain_error"]} if "steady_gain_error" in e else {})})
         return {"follows": True, "tolerance": self.tolerance, "rebuilds": len(self.events),
                 "rebuild_times": [e["t"] for e in self.events],

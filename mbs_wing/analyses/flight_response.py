@@ -119,7 +119,8 @@ def run(case, name, settings, progress=QUIET):
     """Result: <model> -> {trim: {alpha_deg, thrust_N, flap_deg}, nonlinear: {t, <output>...},
     linear: {the same}, static: {the outputs at trim}, peaks: {nonlinear, linear: {<output>:
     {max_abs_change, change_at_peak, time}}, relative_difference}, rms (turbulence),
-    wall_time_per_simulated_second: {nonlinear, linear}, aero_states: {count, reduction},
+    wall_time_per_simulated_second: {nonlinear, linear}, aero_states: {count, reduction, geometry (the
+    time run's operators, lattice_tracking.time_domain_geometry: rebuilds, their times, load jumps)},
     inputs: {gust, control, thrust},
     tuned (1-cos with tuned_gradient_lengths)}. Outputs: the wing's tip deflection (m, relative
     to the body) and twist (rad), root bending moment and torque (N m), root shear (N), and the

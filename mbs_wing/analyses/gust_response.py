@@ -136,7 +136,8 @@ def run(case, name, settings, progress=QUIET):
     peaks: {nonlinear, linear: {<output>: {max_abs_change, change_at_peak, time}},
     relative_difference: {<output>: nonlinear / linear peak change - 1}},
     rms: {nonlinear, linear: {<output>: RMS over the history of the change from the static state}},
-    wall_time_per_simulated_second: {nonlinear, linear}, aero_states: {count, reduction},
+    wall_time_per_simulated_second: {nonlinear, linear}, aero_states: {count, reduction, geometry (the
+    time run's operators, lattice_tracking.time_domain_geometry: rebuilds, their times, load jumps)},
     gust: {...}, tuned (1-cos with
     tuned_gradient_lengths): [{gradient_length, amplitude, peaks}]}. Units: m, rad (nose-up tip
     twist), N m, N; root loads are the section resultants of the root element."""

@@ -19,6 +19,7 @@ import numpy as np
 from ..errors import InputError, SolverError
 from ..physics.aeroelastic import linearise_coupled, static_aeroelastic
 from ..physics.dynamic import DynamicSettings, simulate
+from ..physics.lattice_tracking import rebuild_count, time_domain_geometry
 from ..physics.response import perturbed_state, wing_outputs
 from ..physics.stability import sweep
 from ..physics.static import StaticSettings
@@ -218,6 +219,7 @@ class _Sweeper:
                               initial_accelerations=False, jacobian_every_step=s["jacobian_every_step"],
                               relative_tolerance=s["relative_tolerance"], absolute_tolerance=1e-6, max_iterations=50)
         stopped = None
+        rebuilds_before = rebuild_count(cp)
         try:
             history = simulate(cp.model, dyn, outputs=outputs, initial_rates=rates)
         except SolverError as error:
@@ -231,7 +233,8 @@ class _Sweeper:
         point = dict(direction=direction, speed=float(V), static_tip_deflection_percent=float(y_static),
                      linear_eigenvalue=[float(lam_j.real), float(lam_j.imag)],
                      linear_frequency_Hz=float(lam_j.imag / (2 * np.pi)), seeded=bool(seeded),
-                     carried_max_coordinate=carried, t_reached=float(t[-1]), stopped=stopped)
+                     carried_max_coordinate=carried, t_reached=float(t[-1]), stopped=stopped,
+                     aero_geometry=time_domain_geometry(cp, rebuilds_before))
         if stopped is None and t[-1] >= 2 * s["measure_cycles"] * period:
             a, a_prev, mean, freq, window = window_amplitudes(t, y, period, s["measure_cycles"])
             tw_a = window_amplitudes(t, tw, period, s["measure_cycles"])[0]

@@ -34,6 +34,7 @@ Each rebuild is recorded (`summary()`: time, displacement, load jump, the projec
 model's steady-gain error against the exact gain of the new lattice with check_steady_gain)
 together with the geometry every operator of the run belongs to.
 """
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -121,6 +122,7 @@ class LatticeTracker:
         # also measure each rebuilt reduced model's steady gain against the new lattice's exact one
         # (a steady solve of the lattice per rebuild: for checks)
         self.check_steady_gain = False
+        self.wall_time = 0.0  # s spent in the checks and rebuilds (after_step)
         self._first = None    # the first operator's model, wake and basis (at the first rebuild)
 
     @staticmethod
@@ -175,6 +177,8 @@ class LatticeTracker:
         C_b = G_circ Pb T_r + G_rate Pb A T_r, D = G_circ Qb + G_rate Pb B, E = G_rate Qb (the
         lattice's state_space in the basis, without its dense A)."""
         first = self._transport()
+        if not np.allclose(e_v, first["direction"], rtol=0.0, atol=1e-12):
+            raise RuntimeError("a rebuilt lattice's flow direction differs from the first operator's")
         part = _LatticePart(lattice, e_v, 1.0, wake=self.pinned_wake(lattice))
         if part.K != first["model"].K or not np.allclose(part.edges, first["model"].edges, rtol=1e-12, atol=0.0) \
                 or not np.array_equal(part.te_idx, first["model"].te_idx):
@@ -210,10 +214,12 @@ class LatticeTracker:
 
     def after_step(self, t):
         """Rebuild the operator on the current shape if its shape moved by more than the tolerance."""
+        start = time.perf_counter()
         sections = self.operator.geometry.sections()
         moved = self.moved(sections)
         if moved > self.tolerance:
             self.rebuild(sections, float(t), moved)
+        self.wall_time += time.perf_counter() - start
 
     def rebuild(self, sections, t, moved):
         cp = self.coupling
@@ -244,21 +250,31 @@ class LatticeTracker:
             event["steady_gain_error"] = float(np.abs(cp.D_ss - exact).max() / np.abs(exact).max())
         self.events.append(event)
 
-    def summary(self):
-        """{follows: True, tolerance (mean chords), rebuilds, rebuild_times (s), operators: the
+    def summary(self, since=0):
+        """{follows: True, tolerance (mean chords), rebuilds, wall_time_s (the checks and rebuilds
+        of every run so far), rebuild_times (s), operators: the
         geometry of each operator of the run (the first: the static state's; then one per rebuild
         with its time, displacement from the reference and from the previous operator (mean
-        chords), load jump and steady-gain error), carried: what the rebuilds conserve}."""
-        operators = [dict(self.initial, t_from=0.0)]
-        for e in self.events:
+        chords), load jump, steady_load_change (what the lattice's move alone does to the steady
+        loads of the present inputs, relative) and steady-gain error), carried: what the rebuilds
+        conserve}. since: the rebuilds from this index on (a later run of the same coupling; its
+        first operator is the one the earlier runs ended with)."""
+        if since == 0:
+            operators = [dict(self.initial, t_from=0.0)]
+        else:
+            last = self.events[since - 1]
+            operators = [{"aero_geometry": "deformed", "t_from": 0.0,
+                          "built_at_displacement": last["built_at_displacement"]}]
+        events = self.events[since:]
+        for e in events:
             operators.append({"aero_geometry": "deformed", "t_from": e["t"],
                               "built_at_displacement": e["built_at_displacement"],
                               "moved_from_previous": e["moved_chords"], "load_jump": e["load_jump"],
                               "steady_load_change": e["steady_load_change"],
                               **({"steady_gain_error": e["steady_gain_error"]} if "steady_gain_error" in e else {})})
-        return {"follows": True, "tolerance": self.tolerance, "rebuilds": len(self.events),
-                "rebuild_times": [e["t"] for e in self.events],
-                "max_load_jump": max((e["load_jump"] for e in self.events), default=0.0),
+        return {"follows": True, "tolerance": self.tolerance, "rebuilds": len(events), "wall_time_s": self.wall_time,
+                "rebuild_times": [e["t"] for e in events],
+                "max_load_jump": max((e["load_jump"] for e in events), default=0.0),
                 "carried": "wake-ring circulations (same rings; reduced states in the first operator's balanced basis)",
                 "operators": operators}
 
@@ -278,10 +294,16 @@ def track_lattice(coupling):
     return tracker
 
 
-def time_domain_geometry(coupling):
-    """The geometry record of a time run for result JSON: the tracker's summary, or the
-    operator's geometry (AeroCoupling.aero_geometry) with follows False."""
+def time_domain_geometry(coupling, since=0):
+    """The geometry record of a time run for result JSON: the tracker's summary (of the rebuilds
+    from index `since`), or the operator's geometry (AeroCoupling.aero_geometry) with follows False."""
     tracker = getattr(coupling, "lattice_tracker", None)
     if tracker is None:
         return dict(coupling.aero_geometry, follows=False)
-    return tracker.summary()
+    return tracker.summary(since)
+
+
+def rebuild_count(coupling):
+    """Rebuilds so far of the coupling's time runs (the `since` of the next run's record)."""
+    tracker = getattr(coupling, "lattice_tracker", None)
+    return 0 if tracker is None else len(tracker.events)

@@ -113,3 +113,40 @@ def test_rebuilds_carry_the_wake_and_keep_the_loads():
     assert cp.aero_geometry["rebuilds"] == kept_cp.aero_geometry["rebuilds"] + record["rebuilds"]
     peak = lambda y: np.abs(y - y[0]).max()
     assert abs(peak(followed) / peak(kept) - 1.0) < 0.01
+
+
+@pytest.mark.parametrize("reduction_tolerance", [1e-4, 0.0])
+def test_rebuilt_operator_equals_the_new_lattices_model_in_the_first_basis(reduction_tolerance):
+    """The rebuilt operator's matrices (the new lattice's part assembled alone, the first
+    operator's wake transport) against the new lattice's whole UnsteadyVLM on the same wake edges,
+    projected onto the first operator's balanced basis (reduce_operator with that basis and order),
+    for the wing bent on an arc to 30 % tip deflection with two panels per element: equal to
+    round-off (measured 1.3e-14 of the largest entry, reduced and full; tolerance 1e-12), the
+    steady gains too (1e-15). (They could differ only by the trailing-edge delay, half the first
+    lattice's trailing-edge panel, which the rebuilt one keeps: a bent and twisted lattice's differs
+    by its spanwise interpolation, on the Patil case mesh bent by a further 0.3 chords 4e-7, which
+    moves its reduced matrices by 2e-7 and its steady gain not at all.)"""
+    from aero.model_reduction import reduce_operator
+    from aero.vlm_unsteady import StateSpace, UnsteadyVLM
+    from test_deformed_vlm import bend
+    cp = coupling(alpha_deg=ALPHA_DEG, spanwise_subdivisions=2, reduction_tolerance=reduction_tolerance)
+    cp.enable_unsteady()
+    tracker = cp.lattice_tracker
+    tracker._first_model()
+    bend(cp, 0.04)
+    lattice = cp.operator.lattice_on(cp.operator.geometry.sections())
+    e_v = cp.flow.velocity_G / cp.flow.speed
+    fast = tracker.unit_model(lattice, e_v)
+    full = UnsteadyVLM(lattice, e_v, 1.0, wake=tracker.pinned_wake(lattice)).state_space("normalwash", "section")
+    basis = tracker._first["basis"]
+    if basis is None:
+        general = full
+    else:
+        rom = reduce_operator(full.A, full.B, full.C, order=tracker.reduction["states"],
+                              method=tracker.reduction["method"], basis=basis)
+        general = StateSpace(*rom.matrices(full.B, full.D), full.E)
+    for name in "ABCDE":
+        a, b = getattr(fast, name), getattr(general, name)
+        assert np.abs(a - b).max() <= 1e-12 * np.abs(b).max(), name
+    gain = general.steady_gain()
+    assert np.abs(fast.steady_gain() - gain).max() <= 1e-12 * np.abs(gain).max()

@@ -4,8 +4,8 @@ A coupling whose operator follows the deformed geometry (the VLM's GeometricOper
 [aero.vlm] geometry = 'deformed') starts a time run with the operator of its static (or trim)
 state. `LatticeTracker.after_step` checks, at the end of every time step, the largest
 panel-corner displacement of the member's current shape from the shape the operator was built on
-(the span stations' leading and trailing edges, mean chords, less their mean displacement: a
-translated lattice has the same operator; a few Exudyn node outputs and one vectorised norm).
+(the span stations' leading and trailing edges, mean chords, less their mean displacement, within
+the mirror plane if there is one: a translated lattice has the same operator; a few Exudyn node outputs and one vectorised norm).
 When it exceeds the tolerance (the rule's geometry_tolerance) the operator is
 rebuilt on the current shape and the integration goes on with it:
 
@@ -206,10 +206,14 @@ class LatticeTracker:
         """Largest panel-corner displacement (mean chords) of `sections` from the operator's
         geometry after removing the corners' mean displacement: a common translation of the lattice
         (its wake shed along the same free stream) leaves every influence coefficient, and so the
-        operator, as it is."""
+        operator, as it is (with a mirror plane only a translation within it: its image moves
+        the same way)."""
         op = self.operator
         d = np.concatenate([p - q for p, q in zip(edge_points(sections), edge_points(op.sections))])
-        d -= d.mean(axis=0)
+        shift = d.mean(axis=0)
+        if op.lattice.mirror_plane == "xz":
+            shift[1] = 0.0   # a shift normal to the mirror plane moves the image the other way
+        d -= shift
         return float(np.sqrt(np.einsum("ij,ij->i", d, d).max()) / op.geometry.mean_chord)
 
     def after_step(self, t):

@@ -1,6 +1,7 @@
 """Analysis 'flutter_time_response': nonlinear coupled time response from a small perturbation
 along the flutter mode at factors of the flutter speed, against the linear eigenvalue."""
 from ..errors import InputError
+from ..physics.lattice_tracking import time_domain_geometry
 from ..physics.response import mode_response
 from ..physics.stability import sweep, unstable_message
 from ..physics.static import StaticSettings
@@ -8,7 +9,7 @@ from ..schema import Field, Table
 from .aero_fields import SWEEP_FIELDS, check_sweep
 from ..progress import QUIET
 from .base import AnalysisOutput, AnalysisType, FigureData, speed_range
-from .base import LIST, MODEL, VALUE
+from .base import LIST, MODEL, OPEN, VALUE
 
 SCHEMA = Table("Nonlinear time response from a small perturbation along the flutter mode at factors of the "
                "flutter speed, against the linear eigenvalue.", SWEEP_FIELDS + (
@@ -21,7 +22,8 @@ SCHEMA = Table("Nonlinear time response from a small perturbation along the flut
 
 def run(case, name, settings, progress=QUIET):
     """Result: <model> -> {flutter_speed, runs: [{speed_factor, speed, linear, nonlinear_fit,
-    rate_rel_diff, frequency_rel_diff, t, tip}]}."""
+    rate_rel_diff, frequency_rel_diff, t, tip, aero_geometry (the time run's operators:
+    lattice_tracking.time_domain_geometry)}]}."""
     speeds = speed_range(settings, f"analyses.{name}")
     static = StaticSettings(n_steps=settings["static_steps"])
     result, figures = {}, []
@@ -43,7 +45,8 @@ def run(case, name, settings, progress=QUIET):
                          "linear": [lam.real, lam.imag], "nonlinear_fit": [fit.sigma, fit.omega],
                          "rate_rel_diff": abs(fit.sigma - lam.real) / abs(lam.real),
                          "frequency_rel_diff": abs(fit.omega - lam.imag) / abs(lam.imag),
-                         "t": history.t.tolist(), "tip": history.data["signal"].tolist()})
+                         "t": history.t.tolist(), "tip": history.data["signal"].tolist(),
+                         "aero_geometry": time_domain_geometry(cp)})
             label = f"{factor:g} x Vf (fit {fit.sigma:+.3f} {fit.omega:+.2f}i, linear {lam.real:+.3f} {lam.imag:+.2f}i)"
             series[label] = history.data["signal"] - history.data["signal"][0]
         result[kind] = {"flutter_speed": sw.flutter.speed, "runs": runs}
@@ -57,6 +60,6 @@ def run(case, name, settings, progress=QUIET):
 #: the declared results (base.AnalysisType.outputs)
 RESULTS = {MODEL: {"flutter_speed": VALUE, "runs": [{
     "speed_factor": VALUE, "speed": VALUE, "linear": LIST, "nonlinear_fit": LIST, "rate_rel_diff": VALUE,
-    "frequency_rel_diff": VALUE, "t": LIST, "tip": LIST}]}}
+    "frequency_rel_diff": VALUE, "t": LIST, "tip": LIST, "aero_geometry": OPEN}]}}
 
 ANALYSIS = AnalysisType("flutter_time_response", SCHEMA, run, check=check_sweep, outputs=RESULTS)

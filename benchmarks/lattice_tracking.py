@@ -67,7 +67,8 @@ def main(argv=None):
             for follows in (False, True):
                 runs[follows].append(run(case, angle, follows, args.t_end, args.step, tolerance))
         static, follow = (min(runs[f], key=lambda r: r["wall_nonlinear_s"]) for f in (False, True))
-        ratio = follow["wall_nonlinear_s"] / static["wall_nonlinear_s"]
+        # today's run: the static lattice's without the (tolerance-free) checks it still made
+        ratio = follow["wall_nonlinear_s"] / (static["wall_nonlinear_s"] - static["tracking_wall_s"])
         # the same ratio within the followed run itself (its checks and rebuilds against the rest of
         # its integration, both under the same load)
         within = follow["wall_nonlinear_s"] / (follow["wall_nonlinear_s"] - follow["tracking_wall_s"])

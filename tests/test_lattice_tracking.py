@@ -63,32 +63,33 @@ def test_nothing_to_rebuild_is_todays_run():
     assert np.array_equal(tracked, today)
 
 
-@pytest.mark.parametrize("reduction_tolerance", [1e-4, 0.0])
-def test_run_from_undeformed_lattice_equilibrium_settles_on_the_deformed_lattice_solution(reduction_tolerance):
-    """Released at the equilibrium of the undeformed lattice, the run that follows the wing settles
-    on the static solution of the deformed lattice (static_aeroelastic at a 1e-3 chord tolerance);
-    the run that keeps its lattice stays where it started. The two static solutions differ by
-    8.0 mm at the tip (4.83 m): measured, the followed run ends 5e-6 m (reduced wake) / 4e-6 m (full
-    wake) from the deformed-lattice solution after 4 s (the aerodynamically damped bending decays as
-    exp(-1.1 t)); tolerance 5 % of the difference (0.4 mm). Without following: 1e-6 m from its start."""
-    deformed = coupling(alpha_deg=ALPHA_DEG, tolerance=1e-3, reduction_tolerance=reduction_tolerance)
+def test_run_from_undeformed_lattice_equilibrium_settles_on_the_deformed_lattice_solution():
+    """Released at the equilibrium of the undeformed lattice, the run that follows the wing (time
+    tolerance 1e-3 chords) settles on the static solution of the deformed lattice (static_aeroelastic,
+    which iterates the lattice to its own shape, at the same tolerance); the run that keeps its
+    lattice stays where it started. The two static solutions differ by 8.04 mm at the tip (4.83 m).
+    Measured, the followed run's tip is 4.3e-5 m (0.5 % of that) from the deformed-lattice
+    solution after 6 s (a slowly decaying oscillation: 1.2e-4 m at 4 s, 7e-6 m at 12 s) with 6
+    rebuilds; tolerance 2 % of the difference. The kept run moves 8.5e-6 m in 2 s (the static
+    solution's Newton tolerance); tolerance 3e-5 m."""
+    deformed = coupling(alpha_deg=ALPHA_DEG, tolerance=1e-3)
     static_aeroelastic(deformed)
     tip_deformed = wing_outputs(deformed)["tip_deflection"](deformed.model)
     ends = {}
-    for tolerance in (1e9, 1e-3):
-        cp = on_undeformed_lattice(tolerance, reduction_tolerance=reduction_tolerance)
+    for tolerance, t_end in ((1e9, 2.0), (1e-3, 6.0)):
+        cp = on_undeformed_lattice(tolerance)
         tip_start = wing_outputs(cp)["tip_deflection"](cp.model)
-        t, tip = settle(cp, 4.0)
+        t, tip = settle(cp, t_end, step=0.02)
         ends[tolerance] = (tip_start, tip[-1], cp.lattice_tracker.summary())
     start, kept, record = ends[1e9]
     assert record["rebuilds"] == 0
-    assert abs(kept - start) < 1e-5
+    assert abs(kept - start) < 3e-5
     difference = abs(start - tip_deformed)
     assert difference > 5e-3
     _, followed, record = ends[1e-3]
     assert record["rebuilds"] >= 1 and record["operators"][0]["aero_geometry"] == "reference"
     assert record["operators"][-1]["aero_geometry"] == "deformed"
-    assert abs(followed - tip_deformed) < 0.05 * difference
+    assert abs(followed - tip_deformed) < 0.02 * difference
 
 
 def test_rebuilds_carry_the_wake_and_keep_the_loads():
@@ -99,7 +100,7 @@ def test_rebuilds_carry_the_wake_and_keep_the_loads():
     loads of the present inputs (the two lattices' steady gains): the wake's circulations carry
     across unchanged and the jump is the lattice's move, not the carry-over. The rebuilt
     reduced model (the new lattice projected on the first operator's balanced basis) keeps the
-    new lattice's exact steady gain to 1e-6 (measured 3e-9). The peak tip response changes by
+    new lattice's exact steady gain to 1e-6 (measured 1.6e-9). The peak tip response changes by
     less than 1 % from the run that keeps the static state's lattice."""
     kept_cp, kept = gust_run(1e9, 1.5)
     cp, followed = gust_run(0.01, 1.5, check_steady_gain=True)

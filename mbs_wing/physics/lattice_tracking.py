@@ -5,9 +5,10 @@ A coupling whose operator follows the deformed geometry (the VLM's GeometricOper
 state. `LatticeTracker.after_step` checks, at the end of every time step, the largest
 panel-corner displacement of the member's current shape from the shape the operator was built on
 (the span stations' leading and trailing edges, mean chords, less their mean displacement, within
-the mirror plane if there is one: a translated lattice has the same operator; a few Exudyn node outputs and one vectorised norm).
-When it exceeds the tolerance (the rule's geometry_tolerance) the operator is
-rebuilt on the current shape and the integration goes on with it:
+the mirror plane if there is one: a translated lattice has the same operator; a few Exudyn node
+outputs and one vectorised norm). When it exceeds the tolerance (the rule's geometry_tolerance,
+or the operator's `time_domain_tolerance` when set) the operator is rebuilt on the current shape
+and the integration goes on with it:
 
 * the wake keeps its discretisation: the rebuilt lattice sheds into wake rings at the same
   distances behind the trailing edge (the first operator's wake panel edges, in metres), with the
@@ -228,7 +229,7 @@ class LatticeTracker:
     def rebuild(self, sections, t, moved):
         cp = self.coupling
         op = self.operator
-        op.geometry.check_folds(sections, op.where)
+        op.geometry.check_folds(sections, f"time integration at t = {t:.6g} s, V = {cp.flow.speed:g} m/s")
         self._first_model()   # of the operator still in place
         N = cp.n_strips
         y_before = cp.strip_outputs(t)[:N]

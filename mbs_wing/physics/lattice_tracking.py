@@ -292,7 +292,9 @@ def track_lattice(coupling):
     if not LatticeTracker.applies(coupling):
         return None
     tracker = LatticeTracker(coupling, getattr(coupling.operator, "time_domain_tolerance", None))
-    hooks = coupling.model.time_step_hooks
+    hooks = getattr(coupling.model, "time_step_hooks", None)
+    if hooks is None:
+        hooks = coupling.model.time_step_hooks = []
     # one tracker per coupling: a coupling enabled again replaces its earlier one
     hooks[:] = [h for h in hooks if getattr(getattr(h, "__self__", None), "coupling", None) is not coupling]
     hooks.append(tracker.after_step)

@@ -24,6 +24,7 @@ from aero.strip import StripTheory
 from aero.vlm_unsteady import WakeSettings, wake_edges
 
 from .errors import InputError
+from .full_span import LEFT, MIRRORED, check_symmetric_half, full_span_data, mirrored_section
 from .physics.aero_coupling import AeroCoupling, FlowCondition
 from .physics.aero_models import (StripSettings, VLMSettings, make_operator, nonlinear_strip_model,
                                   nonlinear_vlm_model)
@@ -297,7 +298,26 @@ class Case:
         if case.has_aero:
             check_strip_settings(case.aero_spec().strip)
         case.check_closed_form_references()
+        check_symmetric_half(data)
+        if data["root"].get("full_span") and data["root"].get("symmetric_half"):
+            case.data = full_span_data(data)
         return case
+
+    def for_analysis(self, settings):
+        """The case an analysis runs on: this one, or with the analysis' `full_span` the full-span
+        aircraft mirrored from this half model (built once)."""
+        if not settings.get("full_span") or self.data["root"].get("full_span"):
+            return self
+        if getattr(self, "_full_span_case", None) is None:
+            other = copy.copy(self)
+            other.data = full_span_data(self.data)
+            self._full_span_case = other
+        return self._full_span_case
+
+    @property
+    def is_full_span(self):
+        """True for a full-span aircraft mirrored from a half model ([root] full_span)."""
+        return bool(self.data["root"].get("full_span"))
 
     # ------------------------------------------------------------------ load-time checks
     def limit(self, key):
@@ -502,7 +522,11 @@ class Case:
     def sections(self):
         """name -> Section of the case."""
         laminates = laminates_from_data(self.data)
-        return {name: section_from_table(t, f"sections.{name}", laminates) for name, t in self.data["sections"].items()}
+        sections = {name: section_from_table(t, f"sections.{name}", laminates)
+                    for name, t in self.data["sections"].items()}
+        if self.is_full_span:   # the left half's sections: the mirror images of the right half's
+            sections.update({name + MIRRORED: mirrored_section(sec) for name, sec in sections.items()})
+        return sections
 
     def thin_walled_sections(self):
         """name -> ThinWalledSection (stiffness, shear and tension centres, mass) of the case's
@@ -595,8 +619,9 @@ class Case:
             body = RigidBodySpec(root["member"], root["s"], root["mass"], tuple(root["cg_G"]), root["inertia_G"],
                                  root["symmetric_half"])
         overrides = point_masses or {}
-        masses = [PointMassSpec(p["member"], p["s"], overrides.get(p["name"], p["mass"]), tuple(p["offset_S"]),
-                                p["inertia_S"], p["name"]) for p in d["point_masses"]]
+        # a mirrored left copy (name + LEFT) takes the override of its right original
+        masses = [PointMassSpec(p["member"], p["s"], overrides.get(p["name"].removesuffix(LEFT), p["mass"]),
+                                tuple(p["offset_S"]), p["inertia_S"], p["name"]) for p in d["point_masses"]]
         forces = [self._force_spec(name, factor, None) for name, factor in (static_loads or {}).items()]
         forces += [self._force_spec(name, 1.0, f, f"{name}:dynamic") for name, f in (dynamic_loads or {}).items()]
         sections = self.sections()
@@ -699,10 +724,10 @@ class Case:
                                       flight_path_deg=c["flight_path_deg"], mach=c["mach"]) for c in f["conditions"]]
         props = [Propulsor(p["member"], p["s"], tuple(p["direction_S"]), tuple(p["offset_S"]), p["share"])
                  for p in f["propulsors"]]
-        drags = [PointDrag(d["member"], d["s"], d["area"], d["cd"], tuple(d["offset_S"]), d["share"])
-                 for d in f["drag_points"]]
+        drags = [PointDrag(d["member"], d["s"], d["area"], d["cd"], tuple(d["offset_S"]), d["share"],
+                           d.get("strip_before_node", False)) for d in f["drag_points"]]
         return FlightSpec(gravity=f["gravity"], speed_kind=f["speed_kind"],
-                          flap_range=None if f["flap_range"] is None else tuple(f["flap_range"]),
+                          flap_range=None if f["flap_range"] is None else tuple(np.ravel(f["flap_range"])),
                           flap_hinge_chord=f["flap_hinge_chord"], vlm_airfoil_corrections=f["vlm_airfoil_corrections"],
                           conditions=conditions, propulsors=props, drag_points=drags, trim=trim)
 
@@ -722,10 +747,7 @@ class Case:
         s = model.members[member].axis.s
         chord, ref = aero.distribution(s)
         s_mid = 0.5 * (s[:-1] + s[1:])
-        mask = np.ones(s_mid.size, bool)
-        if flight.flap_range is not None:
-            lo, hi = flight.flap_range
-            mask = (s_mid >= lo) & (s_mid <= hi)
+        mask = flap_mask(flight.flap_range, s_mid)
         if kind == "strip":
             with aero_input("strip"):
                 provider = make_operator(model, member, "strip", chord, ref,
@@ -756,6 +778,15 @@ class Case:
                           chord=0.5 * (chord[:-1] + chord[1:]), reference_length=float(np.mean(chord)))
         return FreeFlight(cp, flight.propulsors, flap_strips=mask, flight_path_deg=condition.flight_path_deg,
                           gravity=flight.gravity, drags=flight.drag_points)
+
+
+def flap_mask(flap_range, s_mid):
+    """Strips (centres s_mid (n,), m) carrying the flap: all with flap_range None, else those
+    within [s0, s1] or within any of several such ranges (a mirrored full span's two halves)."""
+    if flap_range is None:
+        return np.ones(np.size(s_mid), bool)
+    ranges = np.reshape(np.asarray(flap_range, float), (-1, 2))
+    return np.any([(s_mid >= lo) & (s_mid <= hi) for lo, hi in ranges], axis=0)
 
 
 def section_polar(table):

@@ -37,7 +37,7 @@ def validate_case(raw, name=None, path=None, analysis_types=None) -> Case:
     for aname, settings in case.analyses.items():
         check = types[settings["type"]].check
         if check is not None:
-            check(case, aname, settings)
+            check(case.for_analysis(settings), aname, settings)
     return case
 
 
@@ -164,7 +164,8 @@ def run_case(case, out_dir="results", only=None, force=False, studies=False, pro
                      "started": time.strftime("%Y-%m-%d %H:%M:%S")}
             results.pop(name, None)
             try:
-                output = case.analysis_types[settings["type"]].run(case, name, settings, progress)
+                output = case.analysis_types[settings["type"]].run(case.for_analysis(settings), name, settings,
+                                                                   progress)
                 drawn = output.figures if figures else []
                 for figure in drawn:
                     render(figure, out_dir)

@@ -50,7 +50,9 @@ class Propulsor:
 class PointDrag:
     """Parasite drag of a body outside the aerodynamic strips (pod, fuselage): area x cd (m^2)
     at offset_S (section frame of member at arc length s, which must be a node), along the local
-    relative air velocity. share: 0.5 for a body on the symmetry plane of a half model."""
+    relative air velocity. share: 0.5 for a body on the symmetry plane of a half model.
+    strip_before_node: carried by the strip before the node instead of the one after it (the
+    mirror image of a drag point of the right half on the left half of a full-span model)."""
 
     member: str
     s: float
@@ -58,6 +60,7 @@ class PointDrag:
     cd: float
     offset_S: tuple = (0.0, 0.0, 0.0)
     share: float = 1.0
+    strip_before_node: bool = False
 
 
 @dataclass
@@ -178,7 +181,7 @@ class FreeFlight:
         r_node = model.node_positions(pd.member, exu.ConfigurationType.Initial)[i]
         C_node = model.node_rotations(pd.member, exu.ConfigurationType.Initial)[i]
         r_point = r_node + C_node @ np.asarray(pd.offset_S, float)
-        strip = min(i, cp.n_strips - 1)
+        strip = max(i - 1, 0) if pd.strip_before_node else min(i, cp.n_strips - 1)
         frames = cp.frames(exu.ConfigurationType.Initial)
         cp.add_point_drag(strip, frames.C_GS[strip].T @ (r_point - frames.r_G[strip]), pd.area * pd.cd * pd.share)
 

@@ -29,7 +29,10 @@ def analysis_table(analysis_tables):
     return Table("One analysis; `type` selects its fields. Results go to <case>.json under the analysis name.",
                  (Field("type", "string", REQUIRED, description="analysis type"),
                   Field("study", "bool", False, description="the whole analysis is a study: it runs only with "
-                        "`mbs-wing run --studies`")),
+                        "`mbs-wing run --studies`"),
+                  Field("full_span", "bool", False, description="run it on the full-span aircraft mirrored from this "
+                        "half model (as [root] full_span; its settings keep the half model's values: a payload mass on the "
+                        "symmetry plane is doubled)")),
                  discriminator="type", variants=dict(analysis_tables))
 
 

@@ -283,7 +283,10 @@ def full_span_data(data):
             if plane(pd["s"]):
                 offset = _on_plane(C0 @ np.asarray(pd["offset_S"], float), f"flight.drag_points[{i}].offset_S", tol,
                                    "a drag point")
-                drags.append(dict(pd, s=L, offset_S=to_mid(offset), share=2.0 * pd["share"]))
+                # one on each strip next to the node (the half model's drag on its root strip and the
+                # image on the image strip): a strip carries its drag's moment about the strip point
+                drags.append(dict(pd, s=L, offset_S=to_mid(offset)))
+                drags.append(dict(pd, s=L, offset_S=to_mid(offset), strip_before_node=True))
                 continue
             drags.append(dict(pd, s=L - pd["s"], offset_S=list(D @ np.asarray(pd["offset_S"], float)),
                               strip_before_node=True))

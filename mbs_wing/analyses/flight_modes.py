@@ -88,7 +88,7 @@ def flight_point(case, condition, settings, stiffness_factor=None, kind="strip",
     V, rho = flight.flow(condition)
     names = []
     if figures is not None:
-        for mode in (phugoid, short):
+        for mode in (phugoid, short, *ff.lateral_modes.values()):
             if mode is not None:
                 filename = f"{prefix}_{mode.name}.png"
                 names.append(filename)
@@ -104,6 +104,8 @@ def flight_point(case, condition, settings, stiffness_factor=None, kind="strip",
                      "tip_deflection": trim.tip_deflection[member],
                      "tip_deflection_fraction": trim.tip_deflection[member] / span},
             "phugoid": _pair(phugoid), "short_period": _pair(short),
+            "modes": {"phugoid": _pair(phugoid), "short_period": _pair(short),
+                      **{k: _pair(m) for k, m in ff.lateral_modes.items()}},
             "short_period_real_pair": ff.short_period_real_pair,
             "phugoid_real_pair": ff.phugoid_real_pair,
             "short_period_coupled": ff.short_period_coupled,
@@ -125,7 +127,8 @@ def guarded_point(case, condition, settings, warnings, stiffness_factor=None, ki
     except SolverError as error:
         what = f"{kind}, condition {condition.name!r}" + (" (rigid aircraft)" if stiffness_factor else "")
         warnings.append(f"{what}: {error}")
-        return {"name": condition.name, "error": str(error), "phugoid": None, "short_period": None, "trim": None}
+        return {"name": condition.name, "error": str(error), "phugoid": None, "short_period": None, "modes": None,
+                "trim": None}
 
 
 def _trim_values(point):
@@ -134,7 +137,9 @@ def _trim_values(point):
 
 def run(case, name, settings, progress=QUIET):
     """Result (under the analysis name): conditions (names), and per model <model>.flight_conditions
-    (list), <model>.trim / .phugoid / .short_period by condition name, <model>.rigid_aircraft,
+    (list), <model>.trim / .phugoid / .short_period by condition name, <model>.modes.<condition>
+    (label -> [real, imaginary] or None: phugoid, short_period and, for a full-span model, roll,
+    spiral, dutch_roll), <model>.rigid_aircraft,
     <model>.unsteady_variants.<variant>.<condition>, <model>.payload_sweep."""
     conditions = selected_conditions(case, name, settings)
     variants = unsteady_variants(case, name, settings)
@@ -151,7 +156,7 @@ def run(case, name, settings, progress=QUIET):
             if p.get("trim"):
                 seeds[p["name"]] = _trim_values(p)
         entry = {"flight_conditions": points}
-        for key in ("trim", "phugoid", "short_period"):
+        for key in ("trim", "phugoid", "short_period", "modes"):
             entry[key] = {p["name"]: p.get(key) for p in points}
         if settings["rigid_stiffness_factor"]:
             entry["rigid_aircraft"] = [guarded_point(case, c, settings, warnings, settings["rigid_stiffness_factor"],
@@ -196,6 +201,7 @@ def run(case, name, settings, progress=QUIET):
 #: the declared results (base.AnalysisType.outputs)
 RESULTS = {"conditions": LIST, MODEL: {
     "flight_conditions": [OPEN], "trim": {ANY_KEY: OPEN}, "phugoid": {ANY_KEY: OPEN}, "short_period": {ANY_KEY: OPEN},
+    "modes": {ANY_KEY: OPEN},
     "rigid_aircraft": [OPEN], "unsteady_variants": {ANY_KEY: {ANY_KEY: OPEN}}, "payload_sweep": [OPEN]}}
 
 ANALYSIS = AnalysisType("flight_modes", SCHEMA, run, check=check, outputs=RESULTS)

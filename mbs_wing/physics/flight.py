@@ -325,23 +325,30 @@ class FreeFlight:
     def rigid_body_modes(self, system):
         """(n_free, 3) rigid-body motions of the whole aircraft in the free coordinates: forward
         translation (x_G), plunge (z_G) and pitch about y_G through the body node, at the
-        current (trimmed, deformed) state."""
+        current (trimmed, deformed) state; a full-span model (not symmetric_half) adds the
+        lateral-directional ones (n_free, 6): side translation (y_G), roll about x_G and yaw
+        about z_G through the body node."""
         from .modes import tait_bryan_xyz_rate_matrix
         model = self.model
         sd = model.mbs.systemData
         q = np.asarray(sd.GetODE2Coordinates(exu.ConfigurationType.Initial))
         r_body = np.asarray(model.mbs.GetNodeOutput(model.body_node, OVT.Position, exu.ConfigurationType.Initial))
-        R = np.zeros((model.n_ode2, 3))
-        e_y = np.array([0.0, 1.0, 0.0])
+        # (translation axis or None, rotation axis or None) of each motion
+        motions = [(0, None), (2, None), (None, 1)] + ([] if self.symmetric else [(1, None), (None, 0), (None, 2)])
+        R = np.zeros((model.n_ode2, len(motions)))
         nodes = {n for h in model.members.values() for n in h.nodes}
         for node in nodes:
             idx = model.node_coordinate_indices(node)
             r = np.asarray(model.mbs.GetNodeOutput(node, OVT.Position, exu.ConfigurationType.Initial))
             angles = np.asarray(model.mbs.GetNodeParameter(node, "referenceCoordinates"))[3:] + q[idx[3:]]
-            R[idx[0], 0] = 1.0
-            R[idx[2], 1] = 1.0
-            R[idx[:3], 2] = np.cross(e_y, r - r_body)
-            R[idx[3:], 2] = np.linalg.solve(tait_bryan_xyz_rate_matrix(angles), e_y)
+            rate = tait_bryan_xyz_rate_matrix(angles)
+            for j, (axis_t, axis_r) in enumerate(motions):
+                if axis_t is not None:
+                    R[idx[axis_t], j] = 1.0
+                else:
+                    e = np.eye(3)[axis_r]
+                    R[idx[:3], j] = np.cross(e, r - r_body)
+                    R[idx[3:], j] = np.linalg.solve(rate, e)
         return R[system.structure.free]
 
     def flight_modes(self, system, reference_length=1.0, max_frequency=None):
@@ -355,7 +362,13 @@ class FreeFlight:
         plunge and pitch with a pitch content of at least SHORT_PERIOD_PITCH (a plunge-only
         mode is not a classical short period: then None). A candidate with less than
         CLASSICAL_RIGID_SHARE of rigid-body content is a coupled flexible mode: short period
-        None, the candidate in self.short_period_coupled."""
+        None, the candidate in self.short_period_coupled.
+
+        A full-span model (not symmetric_half) adds side translation, roll and yaw to the
+        content (6 shares); a mode with more lateral than longitudinal content is
+        lateral-directional and left out of the phugoid / short-period search; its roll
+        subsidence, spiral and Dutch roll are in self.lateral_modes (see _lateral_modes; empty
+        for a half model)."""
         lam, Z = system.eigen()
         n = system.n_q
         R = self.rigid_body_modes(system)
@@ -381,6 +394,10 @@ class FreeFlight:
             content = np.real(np.abs(c) ** 2 * np.diag(RMR)) / energy
             modes.append((lam[j], content))
         rigid = [(l, c) for l, c in modes if c.sum() > 0.5]
+        # a full-span model's modes are symmetric (longitudinal content) or antisymmetric (lateral)
+        lateral = [(l, c) for l, c in rigid if c[3:].sum() > c[:3].sum()]
+        rigid = [(l, c) for l, c in rigid if c[3:].sum() <= c[:3].sum()]
+        self.lateral_modes = _lateral_modes(lateral) if not self.symmetric else {}
         phugoid = short = None
         osc = [m for m in rigid if m[0].imag > 1e-3 * abs(m[0])]
         cands = sorted([m for m in osc if m[1][0] >= PHUGOID_FORWARD], key=lambda m: abs(m[0]))
@@ -409,7 +426,7 @@ class FreeFlight:
                           key=lambda m: abs(m[0]))[:2]
             if len(real) == 2:
                 self.short_period_real_pair = [float(real[0][0].real), float(real[1][0].real)]
-        for mode in (phugoid, short):
+        for mode in (phugoid, short, *self.lateral_modes.values()):
             if mode is not None:
                 mode.vector = Z[:, int(np.argmin(np.abs(lam - mode.eigenvalue)))]
         return modes, phugoid, short
@@ -427,6 +444,30 @@ def flight_mode_shape(model, member, system, mode):
     ib = model.node_coordinate_indices(model.body_node)
     return {"y_G": r0[:, 1], "z_G": r0[:, 2], "w": w, "body": np.array([q[ib[0]], q[ib[2]], q[ib[4]]]),
             "eigenvalue": complex(mode.eigenvalue), "length": float(h.axis.s[-1])}
+
+
+def _lateral_modes(lateral):
+    """name -> FlightMode (or None) of the lateral-directional rigid modes (content > 0.5, more
+    lateral than longitudinal). Roll subsidence: the real mode whose largest lateral share is
+    roll, with the largest roll share (a flexible wing's roll can couple with antisymmetric
+    bending into an oscillation: without such a real mode, the slowest oscillatory roll-dominated
+    one). Spiral: the slowest remaining real mode. Dutch roll: the slowest oscillatory mode
+    dominated by yaw and sideslip (side translation), not roll."""
+    def oscillatory(m):
+        return m[0].imag > 1e-3 * abs(m[0])
+
+    def roll_dominated(m):
+        return m[1][4] >= max(m[1][3], m[1][5])
+
+    real = sorted([m for m in lateral if not oscillatory(m)], key=lambda m: abs(m[0]))
+    osc = sorted([m for m in lateral if oscillatory(m)], key=lambda m: abs(m[0]))
+    rolls = [m for m in real if roll_dominated(m)]
+    roll = max(rolls, key=lambda m: m[1][4]) if rolls else next((m for m in osc if roll_dominated(m)), None)
+    spiral = next((m for m in real if m is not roll), None)
+    dutch = next((m for m in osc if m is not roll and not roll_dominated(m)), None)
+    return {"roll": None if roll is None else _mode("roll", *roll),
+            "spiral": None if spiral is None else _mode("spiral", *spiral),
+            "dutch_roll": None if dutch is None else _mode("dutch_roll", *dutch)}
 
 
 def _mode(name, lam, content):

@@ -1,0 +1,260 @@
+"""Full-span models mirrored from a symmetric half model ([root] full_span, analysis full_span):
+the mirror reflection of the sections (a bend-twist coupled wing's static response to a symmetric
+load must be mirror-symmetric and its right half must equal the clamped half model), the half and
+full models of the bundled Helios flying wing and BWB (same trim and longitudinal modes), and the
+antisymmetric inputs a half model refuses."""
+import tomllib
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mbs_wing.analyses.flight_modes import flight_point
+from mbs_wing.errors import InputError
+from mbs_wing.full_span import MIRROR_G, MIRRORED, POLAR_S, mirrored_section
+from mbs_wing.physics.model import build_model
+from mbs_wing.physics.static import StaticSettings, solve_static
+from mbs_wing.pipeline import load_case, validate_case
+
+CASES = Path(__file__).resolve().parents[1] / "cases"
+
+HALF_WING = """
+[case]
+name = "coupled_half"
+[sections.coupled]
+GJ = 2.0e4
+EI_flat = 4.0e4
+EI_chord = 4.0e6
+bend_twist_coupling = 0.6
+mass_per_length = 1.0
+inertia_flat = 0.01
+inertia_chord = 0.1
+[members.wing]
+start_G = [0.0, 0.0, 0.0]
+chord_direction_G = [1.0, 0.0, 0.0]
+[[members.wing.segments]]
+type = "straight"
+length = 4.0
+direction_G = [0.0, 1.0, 0.0]     # straight at the centre (a kink there: see the BWB below)
+elements = 6
+section = "coupled"
+[[members.wing.segments]]
+type = "straight"
+length = 2.0
+direction_G = [0.3, 0.9, 0.2]     # a swept dihedral kink
+elements = 4
+section = "coupled"
+twist_deg = [1.0, -2.0]
+[root]
+type = "free_body"
+member = "wing"
+mass = 1.0
+cg_G = [0.0, 0.0, 0.0]
+inertia_G = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+symmetric_half = true
+[[point_masses]]
+name = "store"
+member = "wing"
+s = 3.0
+mass = 2.0
+offset_S = [0.1, 0.3, -0.2]
+inertia_S = [[0.02, 0.003, 0.001], [0.003, 0.03, 0.002], [0.001, 0.002, 0.04]]
+[loads.tip]
+member = "wing"
+s = 6.0
+force_G = [5.0, 8.0, 100.0]
+moment_G = [15.0, -20.0, 5.0]
+offset_S = [0.0, 0.2, 0.05]
+[loads.mid]
+member = "wing"
+s = 3.0
+force_S = [0.0, -3.0, 40.0]
+moment_S = [10.0, 0.0, 0.0]
+[analyses.modes]
+type = "modes"
+"""
+
+
+def _case(text, **root):
+    raw = tomllib.loads(text)
+    raw["root"].update(root)
+    return validate_case(raw, name="test")
+
+
+def _static_clamped(case, clamp_s, loads):
+    spec = case.model_spec(static_loads=loads)
+    spec = replace(spec, body=None, clamped=[("wing", clamp_s)])
+    model = build_model(spec)
+    solve_static(model, StaticSettings(n_steps=4))
+    return model
+
+
+def test_mirrored_section_couplings_change_sign_diagonal_does_not():
+    section = _case(HALF_WING).sections()["coupled"]
+    mirrored = mirrored_section(section)
+    K, Km = section.stiffness, mirrored.stiffness
+    assert np.allclose(np.diag(K), np.diag(Km), rtol=0, atol=0)
+    assert Km[3, 4] == -K[3, 4] != 0.0              # bend (flatwise) - twist coupling
+    assert np.allclose(mirrored_section(mirrored).stiffness, K, rtol=0, atol=0)
+
+
+def test_bend_twist_coupled_full_span_is_mirror_symmetric_and_its_right_half_is_the_half_model():
+    """Independent checks: (1) the mirror image of the loaded full-span wing is itself (node
+    positions y -> -y, frames C_left = M C_right D); (2) its right half, clamped at the centre,
+    equals the half model clamped at its root under the same loads (a different model: one half
+    member, no mirrored sections). Measured: 6e-14 m asymmetry, 2e-13 m from the half model at a
+    tip deflection of 0.25 m; tolerance 1e-9 m. Without the section mirroring the asymmetry is
+    117 mm (checked below)."""
+    half = _case(HALF_WING)
+    full = _case(HALF_WING, full_span=True)
+    assert full.is_full_span and "tip~left" in full.data["loads"]
+    L = half.member_length("wing")
+    n = half.member_elements("wing")
+    loads = {"tip": 1.0, "mid": 1.0}
+    model = _static_clamped(full, L, {"tip": 1.0, "tip~left": 1.0, "mid": 1.0, "mid~left": 1.0})
+    r, C = model.node_positions("wing"), model.node_rotations("wing")
+    assert r.shape[0] == 2 * n + 1
+    right, left = slice(n, None), slice(n, None, -1)
+    reference = _static_clamped(half, 0.0, loads)
+    tip = reference.tip_displacement("wing")
+    assert np.abs(r[left] @ MIRROR_G - r[right]).max() < 1e-9
+    assert np.abs(MIRROR_G @ C[right] @ POLAR_S - C[left]).max() < 1e-9
+    assert np.abs(reference.node_positions("wing") - r[right]).max() < 1e-9
+    assert abs(tip[2]) > 0.2                             # a large deflection: the check is not trivial
+    # the same full span with the right half's section on the left (no mirror reflection)
+    unmirrored = dict(full.sections())
+    unmirrored["coupled" + MIRRORED] = unmirrored["coupled"]
+    spec = replace(full.model_spec(static_loads={"tip": 1.0, "tip~left": 1.0, "mid": 1.0, "mid~left": 1.0}),
+                   body=None, clamped=[("wing", L)], sections=unmirrored)
+    wrong = build_model(spec)
+    solve_static(wrong, StaticSettings(n_steps=4))
+    r_wrong = wrong.node_positions("wing")
+    assert np.abs(r_wrong[left] @ MIRROR_G - r_wrong[right]).max() > 0.05
+
+
+def test_full_span_mass_properties_are_twice_the_half_model():
+    half = _case(HALF_WING)
+    full = _case(HALF_WING, full_span=True)
+    m_half = build_model(half.model_spec()).total_mass()
+    m_full = build_model(full.model_spec()).total_mass()
+    # closed form: beam 6 m x 1 kg/m + store 2 kg + body 1 kg, doubled
+    assert m_half == pytest.approx(9.0, rel=1e-12)
+    assert m_full == pytest.approx(18.0, rel=1e-12)
+
+
+# ---------------------------------------------------------------- antisymmetric inputs on a half model
+@pytest.mark.parametrize("edit, field", [
+    (lambda raw: raw["root"].update(cg_G=[0.0, 0.1, 0.0]), "root.cg_G"),
+    (lambda raw: raw["root"].update(inertia_G=[[1.0, 0.1, 0.0], [0.1, 1.0, 0.0], [0.0, 0.0, 1.0]]), "root.inertia_G"),
+    (lambda raw: raw["point_masses"].append({"name": "c", "member": "wing", "s": 0.0, "mass": 1.0,
+                                             "offset_S": [0.5, 0.0, 0.0]}), "point_masses[1].offset_S"),
+    (lambda raw: raw["loads"].update(centre={"member": "wing", "s": 0.0, "force_G": [0.0, 5.0, 0.0]}),
+     "loads.centre.force_G"),
+    (lambda raw: raw["loads"].update(centre={"member": "wing", "s": 0.0, "moment_G": [5.0, 0.0, 0.0]}),
+     "loads.centre.moment_G"),
+])
+def test_antisymmetric_input_on_a_half_model_is_refused(edit, field):
+    raw = tomllib.loads(HALF_WING)
+    edit(raw)
+    with pytest.raises(InputError) as error:
+        validate_case(raw, name="test")
+    assert error.value.field == field
+    assert "\n" not in str(error.value)
+
+
+def test_antisymmetric_flight_inputs_on_a_half_model_are_refused():
+    raw = tomllib.loads((CASES / "flying_wing.toml").read_text())
+    raw["aero"]["flow_direction_G"] = [1.0, 0.1, 0.0]
+    with pytest.raises(InputError) as error:
+        validate_case(raw, name="flying_wing")
+    assert error.value.field == "aero.flow_direction_G"
+    raw = tomllib.loads((CASES / "flying_wing.toml").read_text())
+    raw["flight"]["propulsors"][0]["direction_S"] = [0.3, 1.0, 0.0]   # lateral thrust on the plane
+    with pytest.raises(InputError) as error:
+        validate_case(raw, name="flying_wing")
+    assert error.value.field == "flight.propulsors[0].direction_S"
+
+
+def test_full_span_of_a_clamped_case_is_refused():
+    raw = tomllib.loads(HALF_WING)
+    raw["root"] = {"type": "clamped", "member": "wing"}
+    raw["analyses"]["modes"]["full_span"] = True
+    with pytest.raises(InputError) as error:
+        validate_case(raw, name="test")
+    assert error.value.field == "root.full_span"
+
+
+# ---------------------------------------------------------------- half vs full span of the bundled aircraft
+SETTINGS = {"max_frequency": 50.0}
+
+
+@pytest.fixture(scope="module")
+def helios():
+    case = load_case(CASES / "flying_wing.toml")
+    full = case.for_analysis({"full_span": True})
+    condition = case.flight_spec().conditions[0]
+    return flight_point(case, condition, SETTINGS), flight_point(full, condition, SETTINGS)
+
+
+@pytest.fixture(scope="module")
+def bwb():
+    case = load_case(CASES / "bwb.toml")
+    full = case.for_analysis({"full_span": True})
+    condition = case.flight_spec().conditions[0]
+    return flight_point(case, condition, SETTINGS), flight_point(full, condition, SETTINGS)
+
+
+def _trim_error(pair):
+    half, full = pair
+    return max(abs(full["trim"][k] / half["trim"][k] - 1) for k in ("alpha", "thrust", "flap"))
+
+
+def _longitudinal_error(pair):
+    """Largest relative distance of a half-model eigenvalue (phugoid, short period and every
+    symmetric flexible / aerodynamic mode of the JSON's list, 20 slowest) to the nearest full-span one
+    (the full span's list, with its antisymmetric modes, reaches less far: compared up to its end)."""
+    half, full = pair
+    lam_half = np.array([complex(e[0], e[1]) for e in half["eigenvalues"]])
+    lam_full = np.array([complex(e[0], e[1]) for e in full["eigenvalues"]])
+    lam_half = lam_half[np.abs(lam_half) < 0.95 * np.abs(lam_full).max()]
+    assert lam_half.size >= 8
+    return max(np.min(np.abs(lam_full - lam)) / abs(lam) for lam in lam_half)
+
+
+def test_helios_full_span_trim_equals_the_half_model(helios):
+    # acceptance 1e-6; measured 1e-12 (alpha, thrust, flap; the same Newton path)
+    assert _trim_error(helios) < 1e-6
+
+
+@pytest.mark.xfail(strict=True, reason="half vs full longitudinal modes differ by 3e-5 (short period) to 1e-5 "
+                   "(phugoid): Exudyn's forward-difference Jacobians (relative step 1e-7) move the half model's own "
+                   "eigenvalues by 2.4e-5 when the step is 1e-9; the two meshes have different round-off")
+def test_helios_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios):
+    assert _longitudinal_error(helios) < 1e-6
+
+
+def test_helios_full_span_longitudinal_modes_regression(helios):
+    half, full = helios
+    # measured 3.2e-5 (short period), 9e-6 (phugoid), at most 4e-5 over the listed modes; tolerance 1.5e-4
+    assert _longitudinal_error(helios) < 1.5e-4
+    for key in ("phugoid", "short_period"):
+        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1.5e-4
+    assert full["modes"]["phugoid"] == full["phugoid"]
+    assert half["modes"].keys() == {"phugoid", "short_period"}
+    assert {"roll", "spiral", "dutch_roll"} <= full["modes"].keys()
+
+
+@pytest.mark.xfail(strict=True, reason="the BWB axis has a kink (V) at the centre: the one-member full span carries "
+                   "the bisector frame at the middle node and spreads the kink over the two centre elements, the half "
+                   "model has a sharp kink at its root (the symmetry plane): 1.9 % in the trim angle of attack")
+def test_bwb_full_span_trim_equals_the_half_model_to_1e_6(bwb):
+    assert _trim_error(bwb) < 1e-6
+
+
+def test_bwb_full_span_trim_and_modes_regression(bwb):
+    # measured: trim 8 % (flap), 1.9 % (alpha), 0.4 % (thrust); short period 0.2 %, phugoid 0.015 %
+    half, full = bwb
+    assert _trim_error(bwb) < 0.15
+    for key, tol in (("phugoid", 1e-3), ("short_period", 6e-3)):
+        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < tol

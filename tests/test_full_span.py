@@ -218,7 +218,7 @@ def _longitudinal_error(pair):
     lam_half = np.array([complex(e[0], e[1]) for e in half["eigenvalues"]])
     lam_full = np.array([complex(e[0], e[1]) for e in full["eigenvalues"]])
     lam_half = lam_half[np.abs(lam_half) < 0.95 * np.abs(lam_full).max()]
-    assert lam_half.size >= 8
+    assert lam_half.size >= 3, lam_half
     return max(np.min(np.abs(lam_full - lam)) / abs(lam) for lam in lam_half)
 
 

@@ -20,6 +20,9 @@ COMPONENTS = {
     "phugoid": (["Re", "Im"], ["1/s", "rad/s"]),
     "short_period": (["Re", "Im"], ["1/s", "rad/s"]),
     "short_period_coupled": (["Re", "Im"], ["1/s", "rad/s"]),
+    "roll": (["Re", "Im"], ["1/s", "rad/s"]),
+    "spiral": (["Re", "Im"], ["1/s", "rad/s"]),
+    "dutch_roll": (["Re", "Im"], ["1/s", "rad/s"]),
     "alpha": (["alpha"], "rad"),
     "flap": (["flap"], "rad"),
     "thrust": (["thrust"], "N"),
@@ -218,7 +221,10 @@ def key_results(name, type_name, res):
                     (f"coupled {_pair(p['short_period_coupled'])}" if p.get("short_period_coupled") else "-")
                 lines.append(f"{name} ({kind}, {p['name']}): alpha {np.degrees(t['alpha']):.3f} deg, thrust "
                              f"{t['thrust']:.4g} N, flap {np.degrees(t['flap']):.3f} deg; phugoid {_pair(p['phugoid'])}, "
-                             f"short period {short}")
+                             f"short period {short}" + "".join(
+                                 f", {label.replace('_', ' ')} {_pair(value) if value else '-'}"
+                                 for label, value in (p.get("modes") or {}).items()
+                                 if label not in ("phugoid", "short_period")))
     elif type_name in ("gust_response", "flight_response"):
         for kind, r in res.items():
             pk = r["peaks"]

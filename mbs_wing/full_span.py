@@ -4,7 +4,8 @@ A half model ([root] symmetric_half = true, [aero] mirror_plane = 'xz') holds on
 from the symmetry plane (the xz plane of G, y_G = 0) to the right tip; items on the plane (s = 0)
 enter with half their value. `full_span_data` mirrors it into one member from the left tip
 through the plane to the right tip, the free body at the middle node, and every item of the right
-half copied onto the left half; items on the plane get their full value.
+half copied onto the left half; an item at the plane node and its mirror image both sit at the
+middle node (a mass or thrust share of half the full value there gives the full value).
 
 Mirror image M = diag(1, -1, 1) in G (a reflection, det -1). The left half is traversed from its
 tip toward the plane, so its axis tangent is -M t of the right half's t; its chord keeps pointing
@@ -23,10 +24,11 @@ so the generalised strains [axial, shear y, shear z, twist, flatwise, chordwise 
 T = diag(1, -1, -1, -1, 1, 1); the section stiffness and damping of the left half are T K T (the
 bend-twist, extension-twist and extension-shear couplings change sign, the diagonal does not), its
 inertia D J D (the products J_xy, J_xz change sign), its centre of mass [y_S, z_S] is unchanged. A
-twist (nose up about x_S) keeps its sign. Items on the plane are converted through G between the
-half model's root frame and the full member's middle-node frame (a kinked centre has a bisector
-frame there) and must lie in the plane: an off-plane or lateral value there is an antisymmetric
-input a half model cannot represent (InputError naming the field)."""
+twist (nose up about x_S) keeps its sign. Items at the plane node are converted through G between
+the half model's root frame and the full member's middle-node frame (a kinked centre has a
+bisector frame there). A lateral force, a roll or yaw moment or a lateral thrust at the plane, a
+sideslip or lateral gravity is an antisymmetric input a half model cannot represent
+(check_symmetric_half: InputError naming the field)."""
 import copy
 
 import numpy as np
@@ -62,15 +64,18 @@ def _tolerance(length):
 def _on_plane(vector_G, where, tol, what):
     v = np.array(vector_G, float)
     if abs(v[1]) > tol:
-        raise InputError(where, f"{what} of a half model on its symmetry plane must lie in the plane (y_G = 0), got "
-                                f"y_G = {v[1]:.6g}: an antisymmetric input the half model cannot represent")
+        raise InputError(where, f"{what} of a half model must lie in its symmetry plane (y_G = 0), got y_G = "
+                                f"{v[1]:.6g}: an antisymmetric input the half model cannot represent")
     v[1] = 0.0
     return v
 
 
 def check_symmetric_half(data):
-    """A half model (symmetric_half) has no antisymmetric input: the body, the flow, gravity and
-    everything on the symmetry plane in the plane (InputError naming the field)."""
+    """A half model (symmetric_half) has no antisymmetric input (InputError naming the field): the
+    member root, the body's centre of mass and the flow in the symmetry plane, no lateral gravity,
+    and on the plane no lateral force, no roll or yaw moment, no lateral thrust (their mirror
+    images would cancel them). An offset mass or drag point at the plane node is half of a
+    mirrored pair (the pair is what the half model represents)."""
     root = data["root"]
     if root["type"] != "free_body" or not root.get("symmetric_half"):
         return
@@ -96,27 +101,18 @@ def check_symmetric_half(data):
     def plane(s):
         return abs(s) <= 1e-9 * axis.s[-1]
 
-    for i, p in enumerate(data["point_masses"]):
-        if plane(p["s"]):
-            _on_plane(C0 @ np.asarray(p["offset_S"], float), f"point_masses[{i}].offset_S", tol, "a point mass")
     for name, load in data["loads"].items():
         if plane(load["s"]):
-            _plane_load(load, C0, f"loads.{name}", tol)
+            _plane_load(load, C0, f"loads.{name}")
     flight = data.get("flight") or {}
     for i, p in enumerate(flight.get("propulsors", [])):
         if plane(p["s"]):
-            _on_plane(C0 @ np.asarray(p["offset_S"], float), f"flight.propulsors[{i}].offset_S", tol, "a propulsor")
             d = C0 @ np.asarray(p["direction_S"], float)
             _on_plane(d / np.linalg.norm(d), f"flight.propulsors[{i}].direction_S", 1e-6, "a thrust direction")
-    for i, pd in enumerate(flight.get("drag_points", [])):
-        if plane(pd["s"]):
-            _on_plane(C0 @ np.asarray(pd["offset_S"], float), f"flight.drag_points[{i}].offset_S", tol, "a drag point")
 
-
-def _plane_load(load, C0, where, tol):
-    """(force_G, moment_G, offset_G) of a load on the plane, checked symmetric (its full value is
-    twice the half model's)."""
-    offset = _on_plane(C0 @ np.asarray(load["offset_S"], float), f"{where}.offset_S", tol, "a load's point")
+def _plane_load(load, C0, where):
+    """(force_G, moment_G, offset_G, follower) of a load on the plane, checked symmetric."""
+    offset = C0 @ np.asarray(load["offset_S"], float)
     follower = load["force_S"] is not None or load["moment_S"] is not None
     frame = "S" if follower else "G"
     out = []
@@ -195,60 +191,66 @@ def full_span_data(data):
     def to_mid(v_G):
         return list(C_mid.T @ v_G)
 
-    # ---- body: full mass and inertia, no symmetry constraints
+    # ---- body: it and its mirror image (in the plane: check_symmetric_half), no symmetry constraints
     J = np.asarray(root["inertia_G"], float)
     out["root"] = dict(root, s=L, mass=2.0 * root["mass"], inertia_G=(J + M @ J @ M).tolist(),
                        symmetric_half=False, full_span=True)
 
-    # ---- point masses (the left copy is named + LEFT: overrides and sweeps of the name act on both)
-    masses, on_plane_masses = [], set()
-    for i, p in enumerate(data["point_masses"]):
+    def pair(offset_S):
+        """Offsets in the middle node's frame of an item at the plane node and of its mirror image."""
+        o = C0 @ np.asarray(offset_S, float)
+        return to_mid(o), to_mid(M @ o)
+
+    # ---- point masses (the left copy is named + LEFT: overrides and sweeps of the name act on both);
+    # an item at the plane node and its mirror image both sit at the middle node
+    masses = []
+    for p in data["point_masses"]:
         J = np.zeros((3, 3)) if p["inertia_S"] is None else np.asarray(p["inertia_S"], float)
         if plane(p["s"]):
-            on_plane_masses.add(p["name"])
-            offset = _on_plane(C0 @ np.asarray(p["offset_S"], float), f"point_masses[{i}].offset_S", tol,
-                               "a point mass")
             J_G = C0 @ J @ C0.T
-            J_full = C_mid.T @ (J_G + M @ J_G @ M) @ C_mid
-            masses.append(dict(p, s=L, mass=2.0 * p["mass"], offset_S=to_mid(offset),
-                               inertia_S=None if p["inertia_S"] is None else J_full.tolist()))
+            (o_right, o_left), J_mid = pair(p["offset_S"]), (C_mid.T @ J_G @ C_mid, C_mid.T @ M @ J_G @ M @ C_mid)
+            left = dict(p, name=p["name"] + LEFT, s=L, offset_S=o_left, inertia_S=None)
+            right = dict(p, s=L, offset_S=o_right, inertia_S=None)
+            if p["inertia_S"] is not None:
+                right["inertia_S"], left["inertia_S"] = J_mid[0].tolist(), J_mid[1].tolist()
+            masses += [left, right]
             continue
         masses.append(dict(p, name=p["name"] + LEFT, s=L - p["s"], offset_S=list(D @ np.asarray(p["offset_S"], float)),
                            inertia_S=None if p["inertia_S"] is None else (D @ J @ D).tolist()))
         masses.append(dict(p, s=L + p["s"]))
     out["point_masses"] = masses
 
-    # ---- loads
+    # ---- loads (a load at the plane node is checked symmetric: its image adds the same)
     loads, left_names = {}, {}
     for name, load in data["loads"].items():
-        if plane(load["s"]):
-            force, moment, offset, follower = _plane_load(load, C0, f"loads.{name}", tol)
-            force, moment = force + M @ force, moment - M @ moment
-            frame = "S" if follower else "G"
-            new = dict(load, s=L, offset_S=to_mid(offset), force_G=None, moment_G=None, force_S=None, moment_S=None)
-            new[f"force_{frame}"] = to_mid(force) if follower else list(force)
-            new[f"moment_{frame}"] = to_mid(moment) if follower else list(moment)
-            loads[name] = new
-            continue
         follower = load["force_S"] is not None or load["moment_S"] is not None
-        mirror_force, mirror_moment = (D, -D) if follower else (M, -M)
-        new = dict(load, s=L - load["s"], offset_S=list(D @ np.asarray(load["offset_S"], float)))
-        for k, T in (("force", mirror_force), ("moment", mirror_moment)):
-            key = f"{k}_{'S' if follower else 'G'}"
-            if load[key] is not None:
-                new[key] = list(T @ np.asarray(load[key], float))
-        loads[name] = dict(load, s=L + load["s"])
-        loads[name + LEFT] = new
+        frame = "S" if follower else "G"
+        if plane(load["s"]):
+            force, moment, offset, _ = _plane_load(load, C0, f"loads.{name}")
+            right = dict(load, s=L, offset_S=to_mid(offset))
+            left = dict(load, s=L, offset_S=to_mid(M @ offset))
+            for k, v, image in (("force", force, M @ force), ("moment", moment, -M @ moment)):
+                if load[f"{k}_{frame}"] is not None:
+                    right[f"{k}_{frame}"] = to_mid(v) if follower else list(v)
+                    left[f"{k}_{frame}"] = to_mid(image) if follower else list(image)
+        else:
+            mirror_force, mirror_moment = (D, -D) if follower else (M, -M)
+            left = dict(load, s=L - load["s"], offset_S=list(D @ np.asarray(load["offset_S"], float)))
+            for k, T in (("force", mirror_force), ("moment", mirror_moment)):
+                key = f"{k}_{frame}"
+                if load[key] is not None:
+                    left[key] = list(T @ np.asarray(load[key], float))
+            right = dict(load, s=L + load["s"])
+        loads[name] = right
+        loads[name + LEFT] = left
         left_names[name] = name + LEFT
     out["loads"] = loads
 
-    # ---- analyses: left loads beside their right ones; on-plane payload masses at full value
+    # ---- analyses: left loads beside their right ones
     for settings in out["analyses"].values():
         if isinstance(settings.get("loads"), dict):
             settings["loads"] = {**settings["loads"], **{left_names[k]: v for k, v in settings["loads"].items()
                                                          if k in left_names}}
-        if settings.get("payload_sweep_mass") in on_plane_masses and settings.get("payload_sweep_values"):
-            settings["payload_sweep_values"] = [2.0 * v for v in settings["payload_sweep_values"]]
 
     # ---- aerodynamics: one lattice tip to tip, no mirror plane
     if aero:
@@ -264,29 +266,24 @@ def full_span_data(data):
     if flight:
         f = out["flight"]
         props = []
-        for i, p in enumerate(flight["propulsors"]):
+        for p in flight["propulsors"]:
             if plane(p["s"]):
-                offset = _on_plane(C0 @ np.asarray(p["offset_S"], float), f"flight.propulsors[{i}].offset_S", tol,
-                                   "a propulsor")
-                d = C0 @ np.asarray(p["direction_S"], float)
-                d = _on_plane(d / np.linalg.norm(d), f"flight.propulsors[{i}].direction_S", 1e-6,
-                              "a thrust direction")
-                props.append(dict(p, s=L, offset_S=to_mid(offset), direction_S=to_mid(d),
-                                  share=2.0 * p["share"] * np.linalg.norm(d)))
+                d = C0 @ np.asarray(p["direction_S"], float)       # in the plane (check_symmetric_half)
+                o_right, o_left = pair(p["offset_S"])
+                props += [dict(p, s=L, offset_S=o_left, direction_S=to_mid(M @ d)),
+                          dict(p, s=L, offset_S=o_right, direction_S=to_mid(d))]
                 continue
             props.append(dict(p, s=L - p["s"], offset_S=list(D @ np.asarray(p["offset_S"], float)),
                               direction_S=list(D @ np.asarray(p["direction_S"], float))))
             props.append(dict(p, s=L + p["s"]))
         f["propulsors"] = props
         drags = []
-        for i, pd in enumerate(flight["drag_points"]):
+        for pd in flight["drag_points"]:
             if plane(pd["s"]):
-                offset = _on_plane(C0 @ np.asarray(pd["offset_S"], float), f"flight.drag_points[{i}].offset_S", tol,
-                                   "a drag point")
-                # one on each strip next to the node (the half model's drag on its root strip and the
-                # image on the image strip): a strip carries its drag's moment about the strip point
-                drags.append(dict(pd, s=L, offset_S=to_mid(offset)))
-                drags.append(dict(pd, s=L, offset_S=to_mid(offset), strip_before_node=True))
+                # one on each strip next to the node (the half model's on its root strip and the image
+                # on the image strip): a strip carries its drag's moment about the strip point
+                o_right, o_left = pair(pd["offset_S"])
+                drags += [dict(pd, s=L, offset_S=o_left, strip_before_node=True), dict(pd, s=L, offset_S=o_right)]
                 continue
             drags.append(dict(pd, s=L - pd["s"], offset_S=list(D @ np.asarray(pd["offset_S"], float)),
                               strip_before_node=True))
@@ -295,7 +292,4 @@ def full_span_data(data):
         if flight["flap_range"] is not None:
             lo, hi = flight["flap_range"]
             f["flap_range"] = [[L - hi, L + hi]] if plane(lo) else [[L - hi, L - lo], [L + lo, L + hi]]
-        for c in f["conditions"]:
-            if c["point_masses"]:
-                c["point_masses"] = {k: (2.0 * v if k in on_plane_masses else v) for k, v in c["point_masses"].items()}
     return out

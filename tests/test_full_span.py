@@ -147,8 +147,6 @@ def test_full_span_mass_properties_are_twice_the_half_model():
 @pytest.mark.parametrize("edit, field", [
     (lambda raw: raw["root"].update(cg_G=[0.0, 0.1, 0.0]), "root.cg_G"),
     (lambda raw: raw["root"].update(inertia_G=[[1.0, 0.1, 0.0], [0.1, 1.0, 0.0], [0.0, 0.0, 1.0]]), "root.inertia_G"),
-    (lambda raw: raw["point_masses"].append({"name": "c", "member": "wing", "s": 0.0, "mass": 1.0,
-                                             "offset_S": [0.5, 0.0, 0.0]}), "point_masses[1].offset_S"),
     (lambda raw: raw["loads"].update(centre={"member": "wing", "s": 0.0, "force_G": [0.0, 5.0, 0.0]}),
      "loads.centre.force_G"),
     (lambda raw: raw["loads"].update(centre={"member": "wing", "s": 0.0, "moment_G": [5.0, 0.0, 0.0]}),
@@ -245,6 +243,7 @@ def test_helios_full_span_longitudinal_modes_regression(helios):
     assert {"roll", "spiral", "dutch_roll"} <= full["modes"].keys()
 
 
+@pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="the BWB axis has a kink (V) at the centre: the one-member full span carries "
                    "the bisector frame at the middle node and spreads the kink over the two centre elements, the half "
                    "model has a sharp kink at its root (the symmetry plane): 1.9 % in the trim angle of attack")
@@ -252,9 +251,42 @@ def test_bwb_full_span_trim_equals_the_half_model_to_1e_6(bwb):
     assert _trim_error(bwb) < 1e-6
 
 
+@pytest.mark.slow
 def test_bwb_full_span_trim_and_modes_regression(bwb):
     # measured: trim 8 % (flap), 1.9 % (alpha), 0.4 % (thrust); short period 0.2 %, phugoid 0.015 %
     half, full = bwb
     assert _trim_error(bwb) < 0.15
     for key, tol in (("phugoid", 1e-3), ("short_period", 6e-3)):
         assert abs(complex(*full[key]) / complex(*half[key]) - 1) < tol
+
+
+@pytest.fixture(scope="module")
+def helios_vlm():
+    case = load_case(CASES / "flying_wing.toml")
+    full = case.for_analysis({"full_span": True})
+    condition = case.flight_spec().conditions[0]
+    return flight_point(case, condition, SETTINGS, kind="vlm"), flight_point(full, condition, SETTINGS, kind="vlm")
+
+
+@pytest.mark.slow
+def test_helios_vlm_full_span_trim_equals_the_half_model(helios_vlm):
+    # the image lattice and the full lattice give the same steady loads: measured 1e-13; acceptance 1e-6
+    assert _trim_error(helios_vlm) < 1e-6
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="the linear lattice's wake states are reduced by balanced truncation "
+                   "(reduction_tolerance 1e-4): the full lattice keeps another basis than the half one with its image; "
+                   "phugoid 2e-3, short period 5e-3 apart")
+def test_helios_vlm_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios_vlm):
+    half, full = helios_vlm
+    for key in ("phugoid", "short_period"):
+        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1e-6
+
+
+@pytest.mark.slow
+def test_helios_vlm_full_span_longitudinal_modes_regression(helios_vlm):
+    # measured 2.1e-3 (phugoid), 4.6e-3 (short period); tolerance 1.5e-2
+    half, full = helios_vlm
+    for key in ("phugoid", "short_period"):
+        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1.5e-2

@@ -301,6 +301,7 @@ class Case:
         check_symmetric_half(data)
         if data["root"].get("full_span") and data["root"].get("symmetric_half"):
             case.data = full_span_data(data)
+            case.check_elements()
         return case
 
     def for_analysis(self, settings):
@@ -311,6 +312,7 @@ class Case:
         if getattr(self, "_full_span_case", None) is None:
             other = copy.copy(self)
             other.data = full_span_data(self.data)
+            other.check_elements()
             self._full_span_case = other
         return self._full_span_case
 

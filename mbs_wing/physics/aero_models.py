@@ -163,8 +163,11 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
     if airfoil is not None and theory is None:
         raise InputError("aero.strip", "VLM airfoil corrections need a strip-theory operator")
     if theory is None and flap_hinge_chord is not None and flap_strips is not None and np.any(flap_strips):
+        # one control surface per contiguous run of flap strips (a mirrored full span has two)
         idx = np.nonzero(flap_strips)[0]
-        controls = (ControlSurface("flap", float(flap_hinge_chord), (int(idx[0]), int(idx[-1]) + 1)),)
+        runs = np.split(idx, np.nonzero(np.diff(idx) > 1)[0] + 1)
+        controls = tuple(ControlSurface(f"flap{k}", float(flap_hinge_chord), (int(r[0]), int(r[-1]) + 1))
+                         for k, r in enumerate(runs))
     chord_strip = 0.5 * (chord[:-1] + chord[1:])
 
     last = {}
@@ -186,7 +189,7 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
         j = lat.panel_strip
         V_air = coupling.flow.velocity_G
         onset = V_air[None, :] - frames.v_G[j] - np.cross(frames.omega_G[j], lat.colloc_G - frames.r_G[j])
-        deflections = {"flap": float(coupling.flap_deflection[flap_strips][0])} if controls else None
+        deflections = {c.name: float(coupling.flap_deflection[flap_strips][0]) for c in controls} if controls else None
         res = solve_steady(lat, onset, coupling.flow.density, wake_direction=V_air / np.linalg.norm(V_air),
                            deflections=deflections)
         loads = res.strip_loads()

@@ -309,12 +309,14 @@ class Case:
         aircraft mirrored from this half model (built once)."""
         if not settings.get("full_span") or self.data["root"].get("full_span"):
             return self
-        if getattr(self, "_full_span_case", None) is None:
+        # kept with the data it mirrors: a copy of this case with other data (with_strip_unsteady) rebuilds it
+        cached = getattr(self, "_full_span_case", None)
+        if cached is None or cached[0] is not self.data:
             other = copy.copy(self)
             other.data = full_span_data(self.data)
             other.check_elements()
-            self._full_span_case = other
-        return self._full_span_case
+            self._full_span_case = cached = (self.data, other)
+        return cached[1]
 
     @property
     def is_full_span(self):

@@ -290,3 +290,19 @@ def test_helios_vlm_full_span_longitudinal_modes_regression(helios_vlm):
     half, full = helios_vlm
     for key in ("phugoid", "short_period"):
         assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1.5e-2
+
+
+def test_full_span_flap_strips_are_the_half_models_mirrored():
+    # the BWB's elevon on the inner 3/4 of the wing (not at the centre): two runs of strips
+    from mbs_wing.build import flap_mask
+    case = load_case(CASES / "bwb.toml")
+    full = case.for_analysis({"full_span": True})
+
+    def mask(c):
+        s = c.member_axes()["half_wing"].s
+        return flap_mask(c.flight_spec().flap_range, 0.5 * (s[:-1] + s[1:]))
+
+    half_mask, full_mask = mask(case), mask(full)
+    assert np.array_equal(full_mask, full_mask[::-1])
+    assert np.array_equal(full_mask[half_mask.size:], half_mask)
+    assert 0 < half_mask.sum() < half_mask.size and not half_mask[0]

@@ -169,9 +169,8 @@ def full_span_data(data):
     check_symmetric_half(data)
     half = _half_axis(m, member)
     L = float(half.s[-1])
-    tol = _tolerance(L)
     C0 = half.C_GS[0]
-    M, D, A = MIRROR_G, POLAR_S, AXIAL_S
+    M, D = MIRROR_G, POLAR_S
     out = copy.deepcopy(data)
 
     # ---- member: left tip -> plane -> right tip
@@ -234,7 +233,7 @@ def full_span_data(data):
                     right[f"{k}_{frame}"] = to_mid(v) if follower else list(v)
                     left[f"{k}_{frame}"] = to_mid(image) if follower else list(image)
         else:
-            mirror_force, mirror_moment = (D, -D) if follower else (M, -M)
+            mirror_force, mirror_moment = (D, AXIAL_S) if follower else (M, -M)
             left = dict(load, s=L - load["s"], offset_S=list(D @ np.asarray(load["offset_S"], float)))
             for k, T in (("force", mirror_force), ("moment", mirror_moment)):
                 key = f"{k}_{frame}"

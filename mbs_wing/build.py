@@ -24,6 +24,7 @@ from aero.strip import StripTheory
 from aero.vlm_unsteady import WakeSettings, wake_edges
 
 from .errors import InputError
+from .full_span import LEFT, MIRRORED, check_symmetric_half, full_span_data, mirrored_section
 from .physics.aero_coupling import AeroCoupling, FlowCondition
 from .physics.aero_models import (StripSettings, VLMSettings, make_operator, nonlinear_strip_model,
                                   nonlinear_vlm_model)
@@ -297,7 +298,30 @@ class Case:
         if case.has_aero:
             check_strip_settings(case.aero_spec().strip)
         case.check_closed_form_references()
+        check_symmetric_half(data)
+        if data["root"].get("full_span") and data["root"].get("symmetric_half"):
+            case.data = full_span_data(data)
+            case.check_elements()
         return case
+
+    def for_analysis(self, settings):
+        """The case an analysis runs on: this one, or with the analysis' `full_span` the full-span
+        aircraft mirrored from this half model (built once)."""
+        if not settings.get("full_span") or self.data["root"].get("full_span"):
+            return self
+        # kept with the data it mirrors: a copy of this case with other data (with_strip_unsteady) rebuilds it
+        cached = getattr(self, "_full_span_case", None)
+        if cached is None or cached[0] is not self.data:
+            other = copy.copy(self)
+            other.data = full_span_data(self.data)
+            other.check_elements()
+            self._full_span_case = cached = (self.data, other)
+        return cached[1]
+
+    @property
+    def is_full_span(self):
+        """True for a full-span aircraft mirrored from a half model ([root] full_span)."""
+        return bool(self.data["root"].get("full_span"))
 
     # ------------------------------------------------------------------ load-time checks
     def limit(self, key):
@@ -493,7 +517,11 @@ class Case:
     def sections(self):
         """name -> Section of the case."""
         laminates = laminates_from_data(self.data)
-        return {name: section_from_table(t, f"sections.{name}", laminates) for name, t in self.data["sections"].items()}
+        sections = {name: section_from_table(t, f"sections.{name}", laminates)
+                    for name, t in self.data["sections"].items()}
+        if self.is_full_span:   # the left half's sections: the mirror images of the right half's
+            sections.update({name + MIRRORED: mirrored_section(sec) for name, sec in sections.items()})
+        return sections
 
     def thin_walled_sections(self):
         """name -> ThinWalledSection (stiffness, shear and tension centres, mass) of the case's
@@ -586,8 +614,9 @@ class Case:
             body = RigidBodySpec(root["member"], root["s"], root["mass"], tuple(root["cg_G"]), root["inertia_G"],
                                  root["symmetric_half"])
         overrides = point_masses or {}
-        masses = [PointMassSpec(p["member"], p["s"], overrides.get(p["name"], p["mass"]), tuple(p["offset_S"]),
-                                p["inertia_S"], p["name"]) for p in d["point_masses"]]
+        # a mirrored left copy (name + LEFT) takes the override of its right original
+        masses = [PointMassSpec(p["member"], p["s"], overrides.get(p["name"].removesuffix(LEFT), p["mass"]),
+                                tuple(p["offset_S"]), p["inertia_S"], p["name"]) for p in d["point_masses"]]
         forces = [self._force_spec(name, factor, None) for name, factor in (static_loads or {}).items()]
         forces += [self._force_spec(name, 1.0, f, f"{name}:dynamic") for name, f in (dynamic_loads or {}).items()]
         sections = self.sections()
@@ -692,8 +721,8 @@ class Case:
                                       flight_path_deg=c["flight_path_deg"], mach=c["mach"]) for c in f["conditions"]]
         props = [Propulsor(p["member"], p["s"], tuple(p["direction_S"]), tuple(p["offset_S"]), p["share"])
                  for p in f["propulsors"]]
-        drags = [PointDrag(d["member"], d["s"], d["area"], d["cd"], tuple(d["offset_S"]), d["share"])
-                 for d in f["drag_points"]]
+        drags = [PointDrag(d["member"], d["s"], d["area"], d["cd"], tuple(d["offset_S"]), d["share"],
+                           d.get("strip_before_node", False)) for d in f["drag_points"]]
         return FlightSpec(gravity=f["gravity"], speed_kind=f["speed_kind"],
                           vlm_airfoil_corrections=f["vlm_airfoil_corrections"],
                           conditions=conditions, propulsors=props, drag_points=drags, trim=trim)
@@ -757,7 +786,8 @@ class Case:
             return [ControlSurface(name, c["member"], tuple(c["s_range"]), c["kind"], c["hinge_chord"], c["gearing"],
                                    c["antisymmetric"], c["effectiveness"], c["cm_per_rad"],
                                    float(np.radians(c["deflection_deg"])),
-                                   tuple(float(np.radians(x)) for x in c["bounds_deg"])) for name, c in d["controls"].items()]
+                                   tuple(float(np.radians(x)) for x in c["bounds_deg"]), c["mirrored"])
+                    for name, c in d["controls"].items()]
         flight, aero = d.get("flight"), d.get("aero")
         if not flight or not aero:
             return []

@@ -17,7 +17,9 @@ in-process cache of balanced wake reductions is cleared first. The flutter cases
 project's opt-in modal projection of the beam (`project_modal`: the coupled system on the
 STRUCTURAL_MODES lowest in-vacuo modes of the half wing, SHARPy's route; SHARPy keeps the
 symmetric ones of 2 n_modes full-span modes) twice, bracketing SHARPy likewise, with its flutter
-and divergence errors relative to the full beam of the same run and its own time ratios.
+and divergence errors relative to the full beam of the same run and its own time ratios, and
+once more at SHARPy's own resolution (`project_equal_resolution`: SHARPy's wake length and the
+modal beam; the same panels and elements).
 """
 import argparse
 import json
@@ -105,10 +107,13 @@ def flutter_speed(name, work):
     M = case.aero_spec().vlm.n_chordwise
     first = _timed(lambda: compare.project_flutter(case))
     modal_first = _timed(lambda: compare.project_flutter(case, structural_modes=STRUCTURAL_MODES))
+    equal = {"wake_length_chords": wake_chords}
+    equal_first = _timed(lambda: compare.project_flutter(case, vlm_overrides=equal, structural_modes=STRUCTURAL_MODES))
     model, job = compare.sharpy_flutter_job(case, M, sharpy_speeds, wake_chords, 2 * settings["n_modes"])
     sharpy = _sharpy(model, job, Path(work) / job["case_name"])
     second = _timed(lambda: compare.project_flutter(case))
     modal_second = _timed(lambda: compare.project_flutter(case, structural_modes=STRUCTURAL_MODES))
+    equal_second = _timed(lambda: compare.project_flutter(case, vlm_overrides=equal, structural_modes=STRUCTURAL_MODES))
     aero = case.aero_spec()
     mesh = {"elements_per_half": settings["elements"], "n_chordwise": M,
             "spanwise_per_element": aero.vlm.spanwise_subdivisions,
@@ -130,6 +135,12 @@ def flutter_speed(name, work):
                             "relative_error_against_full_beam": errors,
                             "wall_time_ratio_sharpy_over_project": modal["wall_time_ratio_sharpy_over_project"],
                             "cpu_time_ratio_sharpy_over_project": modal["cpu_time_ratio_sharpy_over_project"]}
+    # SHARPy's own resolution: its wake length and a modal beam (it runs on 2 n_modes full-span modes)
+    same = _summary(name, {}, mesh, equal_first, equal_second, out["sharpy"], lambda r: {k: r[k] for k in keep})
+    out["project_equal_resolution"] = {"structural_modes": STRUCTURAL_MODES, "wake_chords": wake_chords,
+                                       **same["project"],
+                                       "wall_time_ratio_sharpy_over_project": same["wall_time_ratio_sharpy_over_project"],
+                                       "cpu_time_ratio_sharpy_over_project": same["cpu_time_ratio_sharpy_over_project"]}
     return out
 
 
@@ -171,6 +182,11 @@ def main(argv=None):
                       | ({"modal_wall_time_ratio_sharpy_over_project": r["project_modal"]["wall_time_ratio_sharpy_over_project"],
                           "modal_cpu_time_ratio_sharpy_over_project": r["project_modal"]["cpu_time_ratio_sharpy_over_project"]}
                          if "project_modal" in r else {})
+                      | ({"equal_resolution_wall_time_ratio_sharpy_over_project":
+                          r["project_equal_resolution"]["wall_time_ratio_sharpy_over_project"],
+                          "equal_resolution_cpu_time_ratio_sharpy_over_project":
+                          r["project_equal_resolution"]["cpu_time_ratio_sharpy_over_project"]}
+                         if "project_equal_resolution" in r else {})
                       for name, r in out["cases"].items()}
     print(json.dumps(out["summary"]), flush=True)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

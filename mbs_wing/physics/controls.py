@@ -26,7 +26,7 @@ class ControlSurface:
     member (lifting member), s_range (s_start, s_end) m: the strips whose centres lie in it,
     hinge_chord (chord fraction of the hinge aft of the leading edge, VLM), gearing (surface
     deflection per unit control deflection), antisymmetric (the mirror-image strips deflect
-    opposite), effectiveness / cm_per_rad (strip-theory flap lift and moment per rad; None: the
+    opposite; mirrored: they deflect alike, a symmetric pair), effectiveness / cm_per_rad (strip-theory flap lift and moment per rad; None: the
     [aero.strip] values), deflection (rad, initial or fixed value in trim), bounds (rad)."""
 
     name: str
@@ -40,18 +40,20 @@ class ControlSurface:
     cm_per_rad: Optional[float] = None
     deflection: float = 0.0
     bounds: tuple = (-0.5, 0.5)
+    mirrored: bool = False
 
 
 def strip_gains(control: ControlSurface, s_mid, r_mid_G, y_plane, where):
     """(N,) surface deflection per unit control deflection of each strip of the control's member
     (strip centres at arc lengths s_mid (N,) and positions r_mid_G (N, 3)): gearing on the strips
     inside s_range; antisymmetric: also on their mirror images across the plane y_G = y_plane,
-    signed +1 on the right (y_G > y_plane) and -1 on the left. InputError naming `where` when an
-    antisymmetric control's strips have no mirror-image strips (a half-span member)."""
+    signed +1 on the right (y_G > y_plane) and -1 on the left; mirrored: also on their mirror
+    images, +1 on both sides. InputError naming `where` when an antisymmetric or mirrored
+    control's strips have no mirror-image strips (a half-span member)."""
     s_mid = np.asarray(s_mid, float)
     lo, hi = control.s_range
     inside = (s_mid >= lo) & (s_mid <= hi)
-    if not control.antisymmetric:
+    if not (control.antisymmetric or control.mirrored):
         return np.where(inside, float(control.gearing), 0.0)
     r = np.asarray(r_mid_G, float)
     mirrored = r * np.array([1.0, -1.0, 1.0]) + np.array([0.0, 2.0 * y_plane, 0.0])
@@ -60,11 +62,12 @@ def strip_gains(control: ControlSurface, s_mid, r_mid_G, y_plane, where):
     widths = np.linalg.norm(np.diff(r, axis=0), axis=1) if len(r) > 1 else np.ones(1)
     matched = distance[np.arange(len(r)), partner] <= 1e-6 * max(float(np.max(widths)), 1e-300) + 1e-9
     if np.any(inside & ~matched):
-        raise InputError(f"{where}.antisymmetric", f"the strips of {control.member!r} in s_range have no "
-                         f"mirror-image strips across the symmetry plane y_G = {y_plane:g} m: an antisymmetric "
+        flag = "antisymmetric" if control.antisymmetric else "mirrored"
+        raise InputError(f"{where}.{flag}", f"the strips of {control.member!r} in s_range have no "
+                         f"mirror-image strips across the symmetry plane y_G = {y_plane:g} m: an {flag} "
                          "control needs a full-span member meshed symmetrically")
     both = inside | (inside[partner] & matched)
-    side = np.sign(r[:, 1] - y_plane)
+    side = np.sign(r[:, 1] - y_plane) if control.antisymmetric else np.ones(len(r))
     return np.where(both, float(control.gearing) * side, 0.0)
 
 

@@ -27,6 +27,8 @@ CONTROL = Table("A trailing-edge control surface on a lifting member. Its deflec
     Field("gearing", "number", 1.0, "-", "surface deflection per unit control deflection",
           check=_nonzero),
     Field("antisymmetric", "bool", False, description="the mirror-image strips deflect opposite (ailerons)"),
+    Field("mirrored", "bool", False, description="the mirror-image strips deflect alike (a symmetric pair of "
+          "flaps or elevators on a full-span member given by the right-hand range)"),
     Field("effectiveness", "number", None, "-", "strip theory: lift per rad of deflection / lift per rad of "
           "incidence (default: [aero.strip] flap_effectiveness)", ge=0),
     Field("cm_per_rad", "number", None, "1/rad", "strip theory: pitching-moment coefficient per rad of deflection "

@@ -293,16 +293,16 @@ def test_helios_vlm_full_span_longitudinal_modes_regression(helios_vlm):
 
 
 def test_full_span_flap_strips_are_the_half_models_mirrored():
-    # the BWB's elevon on the inner 3/4 of the wing (not at the centre): two runs of strips
-    from mbs_wing.build import flap_mask
+    # the BWB's elevon on the inner 3/4 of the wing (not at the centre): two runs of strips, one
+    # mirrored control on the full span
     case = load_case(CASES / "bwb.toml")
     full = case.for_analysis({"full_span": True})
 
-    def mask(c):
-        s = c.member_axes()["half_wing"].s
-        return flap_mask(c.flight_spec().flap_range, 0.5 * (s[:-1] + s[1:]))
+    def gain(c):
+        (name,) = [x.name for x in c.control_surfaces()]
+        return c._gains(c.member_axes())[name]
 
-    half_mask, full_mask = mask(case), mask(full)
-    assert np.array_equal(full_mask, full_mask[::-1])
-    assert np.array_equal(full_mask[half_mask.size:], half_mask)
-    assert 0 < half_mask.sum() < half_mask.size and not half_mask[0]
+    half_gain, full_gain = gain(case), gain(full)
+    assert np.array_equal(full_gain, full_gain[::-1])
+    assert np.array_equal(full_gain[half_gain.size:], half_gain)
+    assert 0 < np.count_nonzero(half_gain) < half_gain.size and not half_gain[0]

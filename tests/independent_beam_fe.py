@@ -148,3 +148,64 @@ if __name__ == "__main__":
     p.add_argument("--gj-factor", type=float, default=1.0)
     a = p.parse_args()
     write(exchange(a.wing, a.elements, a.gj_factor), a.out)
+
+
+def _skew(d):
+    return np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+
+
+def assemble_frame(positions, elements, point_masses=(), links=()):
+    """Linear 3D frame of the Timoshenko elements of assemble_timoshenko turned into G, for
+    joined members. Nodal basis [u (3) in G, small rotation vector (3) in G] per node, so members
+    sharing a node are joined rigidly. positions (n, 3) m; elements: (node_a, node_b, C_GS (3, 3)
+    section frame with x_S along a -> b, stiffness (6, 6) and rotary inertia (3, 3) per length
+    in the section frame, mass per length kg/m); point_masses: (node, mass kg, offset (3,) in G
+    from the node, inertia (3, 3) in G about the mass); links: (master, slave): the slave node
+    moves rigidly with the master (rigid offset). Returns M, K (6 n)^2 and T (6 n, n_kept) with
+    the nodal DOFs = T @ the kept DOFs (slave nodes eliminated)."""
+    positions = np.asarray(positions, dtype=float)
+    nd = 6 * len(positions)
+    M, K = np.zeros((nd, nd)), np.zeros((nd, nd))
+    for a, b, C, stiffness, inertia, m in elements:
+        C = np.asarray(C, dtype=float)
+        h = float(np.linalg.norm(positions[b] - positions[a]))
+        Me, Ke, _ = assemble_timoshenko(h, stiffness, m, inertia, 1)
+        R = np.kron(np.eye(4), C.T)                    # local DOFs from global ones
+        idx = np.r_[6 * a:6 * a + 6, 6 * b:6 * b + 6]
+        M[np.ix_(idx, idx)] += R.T @ Me @ R
+        K[np.ix_(idx, idx)] += R.T @ Ke @ R
+    for node, mass, d, J in point_masses:
+        L = np.hstack([np.eye(3), -_skew(np.asarray(d, float))])
+        Mp = mass * L.T @ L
+        Mp[3:, 3:] += np.asarray(J, dtype=float)
+        M[6 * node:6 * node + 6, 6 * node:6 * node + 6] += Mp
+    T = np.eye(nd)
+    slaves = []
+    for master, slave in links:
+        d = positions[slave] - positions[master]
+        A = np.eye(6)
+        A[:3, 3:] = -_skew(d)
+        T[6 * slave:6 * slave + 6] = A @ T[6 * master:6 * master + 6]
+        slaves.extend(range(6 * slave, 6 * slave + 6))
+    kept = np.setdiff1d(np.arange(nd), slaves)
+    return M, K, T[:, kept]
+
+
+def frame_frequencies(positions, elements, point_masses=(), links=(), clamped=(), n_modes=10):
+    """Lowest n_modes circular frequencies (rad/s, rigid-body modes as 0) of assemble_frame with
+    the nodes in `clamped` fixed; empty `clamped`: free-free."""
+    M, K, T = assemble_frame(positions, elements, point_masses, links)
+    fixed = np.concatenate([np.arange(6 * c, 6 * c + 6) for c in clamped]) if len(clamped) else np.zeros(0, int)
+    T = T[:, np.abs(T[fixed]).sum(axis=0) == 0]        # the clamped DOFs (and what follows them) dropped
+    w2 = sl.eigh(T.T @ K @ T, T.T @ M @ T, eigvals_only=True, subset_by_index=[0, n_modes - 1])
+    return np.sqrt(np.clip(w2, 0.0, None))
+
+
+def straight_nodes(start, direction, length, n_elements, up=(0.0, 0.0, 1.0)):
+    """Node positions (n + 1, 3) of a straight member and its section frame C_GS (x along the
+    member, z as close to `up` as the axis allows)."""
+    t = np.asarray(direction, dtype=float) / np.linalg.norm(direction)
+    z = np.asarray(up, dtype=float) - np.dot(up, t) * t
+    z /= np.linalg.norm(z)
+    return (np.asarray(start, float) + np.outer(np.linspace(0.0, length, n_elements + 1), t),
+            np.column_stack([t, np.cross(z, t), z]))

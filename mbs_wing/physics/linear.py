@@ -3,12 +3,15 @@ solution as initial state first, `StaticSettings.update_initial`).
 
 Uses a solver object's Jacobian, which (unlike `exudyn.solver.ComputeLinearizedSystem`)
 includes the derivatives of user-function and follower loads. Coordinates held by constant
-constraints (clamps, symmetry) are eliminated; the remaining ones are `free`.
+constraints (clamps, symmetry) are eliminated; the remaining ones are `free`. Coordinates of
+nodes held rigidly to another node (joined members, `BeamModel.rigid_links`) are eliminated
+too: they follow their master node through the linearised joint, q = T q_free (`reduction`).
 """
 from dataclasses import dataclass
 
 import numpy as np
 import exudyn as exu
+from exudyn.rigidBodyUtilities import RotXYZ2RotationMatrix
 
 
 @dataclass
@@ -21,13 +24,22 @@ class LinearStructure:
     D: np.ndarray
     free: np.ndarray
     n_ode2: int
+    T: np.ndarray = None    # (n_ode2, n_free) with q = T q_free when joints tie coordinates, else None
 
     def expand(self, x_free):
         """Full ODE2 vector(s) from free-coordinate vector(s) x_free (n_free,) or (n_free, k)."""
         x_free = np.asarray(x_free)
+        if self.T is not None:
+            return self.T @ x_free
         out = np.zeros((self.n_ode2,) + x_free.shape[1:], dtype=x_free.dtype)
         out[self.free] = x_free
         return out
+
+    def generalised(self, f):
+        """Generalised force(s) on the free coordinates of full ODE2 force vector(s) f (n_ode2,)
+        or (n_ode2, k): T^T f (f[free] without joints)."""
+        f = np.asarray(f)
+        return f[self.free] if self.T is None else self.T.T @ f
 
 
 def initialised_solver(mbs):
@@ -174,6 +186,56 @@ def linearise_structure(model, include_loads=True, state=None):
         model.set_state(state)
     M, K, D = structural_matrices(model, include_loads)
     n = M.shape[0]
-    free = np.setdiff1d(np.arange(n), model.fixed_coordinates)
-    ix = np.ix_(free, free)
-    return LinearStructure(M=M[ix], K=K[ix], D=D[ix], free=free, n_ode2=n)
+    free, T = reduction(model)
+    if T is None:
+        ix = np.ix_(free, free)
+        return LinearStructure(M=M[ix], K=K[ix], D=D[ix], free=free, n_ode2=n)
+    return LinearStructure(M=T.T @ M @ T, K=T.T @ K @ T, D=T.T @ D @ T, free=free, n_ode2=n, T=T)
+
+
+def reduction(model, q=None):
+    """(free, T) of a model about ODE2 coordinates q (default its initial state): the free
+    coordinates (not held by constant constraints nor by a rigid link) and T (n_ode2, n_free)
+    with q = T q_free to first order (None when the model has no rigid links: q[free] = q_free).
+
+    A slave node held rigidly to its master with offset d (master frame) moves as
+    du_s = du_m + dphi x d_G and turns by dphi_s = dphi_m (d_G: the offset turned with the master,
+    dphi = G(angles) dangles the rotation increment in G of Tait-Bryan xyz angle changes), so its
+    rows of T are [[I, -[d_G]x G_m], [0, G_s^-1 G_m]] times its master's rows. The joint's
+    reaction enters the reduced tangent through the solver's Jacobian of the joint terms."""
+    from .modes import tait_bryan_xyz_rate_matrix
+    n = model.n_ode2
+    fixed = model.fixed_coordinates
+    if not model.rigid_links:
+        return np.setdiff1d(np.arange(n), fixed), None
+    mbs = model.mbs
+    if q is None:
+        q = np.array(mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Initial))
+
+    def angles(node):
+        ref = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), dtype=float)[3:6]
+        return ref + q[model.node_coordinate_indices(node)[3:]]
+
+    T_full = np.eye(n)
+    pending = list(model.rigid_links)
+    slaves = {int(link[1]) for link in pending}
+    while pending:                    # masters first (a master may itself be a slave of another link)
+        ready = [link for link in pending if int(link[0]) not in slaves]
+        if not ready:
+            raise ValueError("rigid links form a cycle")
+        for master, slave, d_M, _ in ready:
+            a_m, a_s = angles(master), angles(slave)
+            G_m = tait_bryan_xyz_rate_matrix(a_m)
+            d_G = np.asarray(RotXYZ2RotationMatrix(a_m)) @ d_M
+            skew = np.array([[0.0, -d_G[2], d_G[1]], [d_G[2], 0.0, -d_G[0]], [-d_G[1], d_G[0], 0.0]])
+            A = np.zeros((6, 6))
+            A[:3, :3] = np.eye(3)
+            A[:3, 3:] = -skew @ G_m
+            A[3:, 3:] = np.linalg.solve(tait_bryan_xyz_rate_matrix(a_s), G_m)
+            i_m, i_s = model.node_coordinate_indices(master), model.node_coordinate_indices(slave)
+            T_full[i_s] = A @ T_full[i_m]
+            slaves.discard(int(slave))
+        pending = [link for link in pending if int(link[1]) in slaves]
+    dependent = np.concatenate([model.node_coordinate_indices(link[1]) for link in model.rigid_links])
+    free = np.setdiff1d(np.arange(n), np.union1d(fixed, dependent))
+    return free, T_full[:, free]

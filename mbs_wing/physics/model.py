@@ -34,14 +34,28 @@ CFG = exu.ConfigurationType
 
 
 @dataclass
+class AttachmentSpec:
+    """Rigid attachment of a member's root (its first node): to 'body' (the free-floating body,
+    at the member's start point, which may lie off the body node), 'ground' (clamped) or the name
+    of another member, at its node at arc length s (m), which must coincide with the start point."""
+
+    to: str
+    s: float = 0.0
+
+
+@dataclass
 class MemberSpec:
     """One beam member: name, start_G (3,) m, segments (geometry.StraightSegment/ArcSegment),
-    chord_direction_G (3,) leading-to-trailing-edge reference direction."""
+    chord_direction_G (3,) leading-to-trailing-edge reference direction; attach: its root's
+    rigid attachment (AttachmentSpec) or None; rigid: every node of the member follows the
+    attachment rigidly (no flexible coordinates: the beam keeps its mass, its strains stay zero)."""
 
     name: str
     start_G: tuple
     segments: list
     chord_direction_G: tuple = (1.0, 0.0, 0.0)
+    attach: Optional[AttachmentSpec] = None
+    rigid: bool = False
 
 
 @dataclass
@@ -184,6 +198,8 @@ class BeamModel:
         self.point_mass_objects = []
         self.offset_mass_objects = []
         self.section_connectors = []
+        self.rigid_links = []
+        self._link_hosts = {}
         self.load_numbers = {}
         self._static_loading = False
         self._ground_node = self.mbs.AddNode(eii.NodePointGround(referenceCoordinates=[0, 0, 0]))
@@ -208,6 +224,7 @@ class BeamModel:
             self._add_point_mass(pm, f"point_masses[{i}]")
         if spec.body is not None:
             self._add_body(spec.body)
+        self._add_attachments()
         for i, (mname, s) in enumerate(spec.clamped):
             h = self._member(mname, f"clamped[{i}].member")
             node = h.nodes[h.nearest_node(s, f"clamped[{i}].s")]
@@ -222,7 +239,8 @@ class BeamModel:
             self._add_gravity(g)
         for i, pf in enumerate(spec.point_forces):
             self._add_point_force(pf, f"point_forces[{i}]")
-        if not (spec.clamped or spec.body or spec.prescribed_root):
+        grounded = any(m.attach is not None and m.attach.to == "ground" for m in spec.members)
+        if not (spec.clamped or spec.body or spec.prescribed_root or grounded):
             raise InputError("root", "the model has no support: clamp a node, attach a free body, or prescribe the root motion")
 
     def _member(self, name, field_name):
@@ -349,6 +367,95 @@ class BeamModel:
                 raise InputError("body.symmetric_half", "the body node frame must be a pure yaw of G for the symmetry constraints")
             for coordinate in (1, 3, 5):
                 self.constrain_coordinate(node, coordinate)
+
+    # ------------------------------------------------------------------ joined members
+    def _add_attachments(self):
+        """Join the members whose MemberSpec has `attach`: the root node (every node of a rigid
+        member) is held rigidly to its attachment by a generic joint (all six axes), clamped for
+        'ground'. Each joint is recorded in `rigid_links` as (master node, slave node, offset of
+        the slave from the master in the master's reference frame); the linearisation eliminates
+        the slave coordinates through these links (linear.reduction)."""
+        parents = {}
+        for m in self.spec.members:
+            where = f"members.{m.name}"
+            if m.attach is None:
+                if m.rigid:
+                    raise InputError(f"{where}.rigid", "a rigid member must be attached (`attach`)")
+                continue
+            to = m.attach.to
+            if to not in ("body", "ground"):
+                self._member(to, f"{where}.attach.to")
+                if to == m.name:
+                    raise InputError(f"{where}.attach.to", "a member cannot be attached to itself")
+                parents[m.name] = to
+        for name in parents:                      # cycles: follow the parents until the chain ends
+            seen, current = [name], name
+            while current in parents:
+                current = parents[current]
+                if current in seen:
+                    raise InputError(f"members.{name}.attach.to", "the attachments form a cycle: "
+                                     + " -> ".join(seen[seen.index(current):] + [current]))
+                seen.append(current)
+        for m in self.spec.members:
+            if m.attach is None:
+                continue
+            h, where = self.members[m.name], f"members.{m.name}"
+            tolerance = 1e-6 * max(1.0, float(h.axis.s[-1]))
+            to = m.attach.to
+            if to == "ground":
+                master = None
+            elif to == "body":
+                if self.body_node is None:
+                    raise InputError(f"{where}.attach.to", "'body' needs a free-floating body ([root] type "
+                                     "'free_body')")
+                master = self.body_node
+            else:
+                parent = self.members[to]
+                i = parent.nearest_node(m.attach.s, f"{where}.attach.s")
+                if abs(parent.axis.s[i] - m.attach.s) > tolerance:
+                    raise InputError(f"{where}.attach.s", f"must be at a node of member {to!r} (the nearest is at "
+                                     f"s = {parent.axis.s[i]:.6g} m)")
+                gap = np.linalg.norm(parent.axis.r_G[i] - h.axis.r_G[0])
+                if gap > tolerance:
+                    raise InputError(f"{where}.start_G", f"must coincide with the attachment point on member {to!r} "
+                                     f"at s = {m.attach.s:g} m, {np.round(parent.axis.r_G[i], 9).tolist()} "
+                                     f"({gap:.3g} m away)")
+                master = parent.nodes[i]
+            for node in (h.nodes if m.rigid else h.nodes[:1]):
+                if master is None:
+                    self._fix_node(node)
+                    self.clamped_nodes.append(node)
+                elif node != master:
+                    self._add_rigid_link(master, node)
+
+    def _node_reference(self, node):
+        """Reference position (3,) and frame C_GS (3, 3) of an Exudyn node."""
+        ref = np.asarray(self.mbs.GetNodeParameter(node, "referenceCoordinates"), dtype=float)
+        return ref[:3], np.asarray(RotXYZ2RotationMatrix(ref[3:6]))
+
+    def _add_rigid_link(self, master, slave):
+        """Generic joint (six axes) holding node `slave` rigidly to node `master` in their
+        reference relative pose; an offset point is carried by a massless rigid body on the
+        master node."""
+        mbs = self.mbs
+        r_m, C_m = self._node_reference(master)
+        r_s, C_s = self._node_reference(slave)
+        d_M = C_m.T @ (r_s - r_m)
+        if np.linalg.norm(d_M) > 1e-12 * max(1.0, np.linalg.norm(r_m)):
+            if master not in self._link_hosts:
+                self._link_hosts[master] = mbs.AddObject(eii.ObjectRigidBody(nodeNumber=master, mass=0.0,
+                                                                             inertia=[0.0] * 6))
+            marker_m = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self._link_hosts[master],
+                                                         localPosition=d_M.tolist()))
+        else:
+            d_M = np.zeros(3)
+            marker_m = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=master))
+        marker_s = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=slave))
+        joint = mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[marker_m, marker_s], constrainedAxes=[1] * 6,
+                                                     rotationMarker0=np.eye(3).tolist(),
+                                                     rotationMarker1=(C_s.T @ C_m).tolist(),
+                                                     visualization=eii.VObjectJointGeneric(show=False)))
+        self.rigid_links.append((master, slave, d_M, joint))
 
     def _fix_node(self, node):
         for coordinate in range(6):

@@ -190,7 +190,28 @@ def linearise_structure(model, include_loads=True, state=None):
     if T is None:
         ix = np.ix_(free, free)
         return LinearStructure(M=M[ix], K=K[ix], D=D[ix], free=free, n_ode2=n)
-    return LinearStructure(M=T.T @ M @ T, K=T.T @ K @ T, D=T.T @ D @ T, free=free, n_ode2=n, T=T)
+    return LinearStructure(M=T.T @ M @ T, K=T.T @ K @ T - joint_geometric_stiffness(model, T), D=T.T @ D @ T,
+                           free=free, n_ode2=n, T=T)
+
+
+def joint_geometric_stiffness(model, T):
+    """(n_free, n_free) -(dT/dq_free)^T f: the part of the reduced tangent of T(q)^T f(q) that
+    comes from the joints turning with the structure (f: the right-hand side without joint
+    reactions, i.e. the force a slave node passes to its master). Zero in an unloaded state; the
+    derivative of T by central differences along its own columns."""
+    mbs = model.mbs
+    q0 = np.array(mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Initial))
+    solver = initialised_solver(mbs)
+    solver.ComputeODE2RHS(mbs)
+    f = np.array(solver.GetSystemResidual())[:q0.size]
+    if not np.any(f):
+        return np.zeros((T.shape[1], T.shape[1]))
+    h = 1e-6
+    G = np.zeros((T.shape[1], T.shape[1]))
+    for j in range(T.shape[1]):
+        dT = (reduction(model, q0 + h * T[:, j])[1] - reduction(model, q0 - h * T[:, j])[1]) / (2 * h)
+        G[:, j] = dT.T @ f
+    return G
 
 
 def reduction(model, q=None):

@@ -29,7 +29,7 @@ from .physics.aero_models import (StripSettings, VLMSettings, make_operator, non
                                   nonlinear_vlm_model)
 from .physics.flight import FreeFlight, PointDrag, Propulsor, TrimSettings
 from .physics.geometry import ArcSegment, StraightSegment, discretise_axis
-from .physics.model import (MemberSpec, ModelSpec, PointForceSpec, PointMassSpec, PrescribedRootSpec,
+from .physics.model import (AttachmentSpec, MemberSpec, ModelSpec, PointForceSpec, PointMassSpec, PrescribedRootSpec,
                             RigidBodySpec, build_model)
 from .physics.laminate import (Laminate, OrthotropicMaterial, check_lamination_parameters,
                                rotated_lamination_parameters)
@@ -294,6 +294,7 @@ class Case:
         check_file_name(case.name, "case.name", "case name")
         case.check_elements()
         case.check_arc_lengths()
+        case.check_attachments()
         if case.has_aero:
             check_strip_settings(case.aero_spec().strip)
         case.check_closed_form_references()
@@ -382,6 +383,66 @@ class Case:
                 nearest = s_mid[np.argmin(np.abs(s_mid - 0.5 * (lo + hi)))]
                 raise InputError("flight.flap_range", f"[{lo:g}, {hi:g}] m contains no strip centre of "
                                  f"{aero['member']!r} (the nearest is at {nearest:.6g} m)")
+
+    def check_attachments(self):
+        """Joined members ([members.<name>] attach): the member attached to exists and is not the
+        member itself, no cycles, the [root] member is not attached too, 'body' needs a free body,
+        s lies on a node of the member attached to and that node coincides with this member's
+        start_G, `rigid` needs `attach`, the [aero] member has no attached (dependent) nodes."""
+        d = self.data
+        members = d["members"]
+        parents = {}
+        for name, m in members.items():
+            where = f"members.{name}"
+            if m["attach"] is None:
+                if m["rigid"]:
+                    raise InputError(f"{where}.rigid", "a rigid member must be attached (`attach`)")
+                continue
+            to = m["attach"]["to"]
+            if name == d["root"]["member"]:
+                raise InputError(f"{where}.attach", f"member {name!r} carries the [root] condition and cannot be "
+                                 "attached too (attach the other members to it)")
+            if to == "body":
+                if d["root"]["type"] != "free_body":
+                    raise InputError(f"{where}.attach.to", "'body' needs a free-floating body ([root] type 'free_body')")
+            elif to != "ground":
+                if to not in members:
+                    raise InputError(f"{where}.attach.to", f"unknown member {to!r}; members: {', '.join(members)}, "
+                                     "or 'body' / 'ground'")
+                if to == name:
+                    raise InputError(f"{where}.attach.to", "a member cannot be attached to itself")
+                parents[name] = to
+        for name in parents:
+            chain = [name]
+            while chain[-1] in parents:
+                chain.append(parents[chain[-1]])
+                if chain[-1] in chain[:-1]:
+                    raise InputError(f"members.{name}.attach.to", "the attachments form a cycle: "
+                                     + " -> ".join(chain[chain.index(chain[-1]):]))
+        if not parents and not any(m["attach"] for m in members.values()):
+            return
+        axes = self.member_axes()
+        for name, m in members.items():
+            if m["attach"] is None or m["attach"]["to"] in ("body", "ground"):
+                continue
+            to, s = m["attach"]["to"], m["attach"]["s"]
+            axis, where = axes[to], f"members.{name}.attach.s"
+            if s > axis.s[-1] * (1 + 1e-9):
+                raise InputError(where, f"arc length {s:g} m is beyond the end of member {to!r} (length "
+                                 f"{axis.s[-1]:g} m)")
+            i = int(np.argmin(np.abs(axis.s - s)))
+            tolerance = 1e-6 * max(1.0, float(axis.s[-1]))
+            if abs(axis.s[i] - s) > tolerance:
+                raise InputError(where, f"must be at a node of member {to!r} (the nearest is at s = {axis.s[i]:.6g} m)")
+            gap = float(np.linalg.norm(axis.r_G[i] - axes[name].r_G[0]))
+            if gap > tolerance:
+                raise InputError(f"members.{name}.start_G", f"must coincide with the attachment point on member {to!r} "
+                                 f"at s = {s:g} m, {np.round(axis.r_G[i], 9).tolist()} ({gap:.3g} m away)")
+        aero = d.get("aero")
+        if aero and members[aero["member"]]["attach"] is not None:
+            raise InputError("aero.member", f"member {aero['member']!r} is attached to another part of the structure; "
+                             "the aerodynamics is linearised on a member with independent nodes: put [aero] on the "
+                             f"[root] member ({d['root']['member']!r})")
 
     def vlm_panels(self, elements=None, n_chordwise=None, wake_length_chords=None):
         """(bound, wake, spanwise, chordwise wake) panel counts of the VLM of the aero member at
@@ -569,7 +630,9 @@ class Case:
                 tangent = None if seg["start_tangent_G"] is None else tuple(seg["start_tangent_G"])
                 segments.append(ArcSegment(seg["radius"], seg["angle_deg"], tuple(seg["center_direction_G"]), n,
                                            seg["section"], twist, tangent))
-        return MemberSpec(name, tuple(m["start_G"]), segments, tuple(m["chord_direction_G"]))
+        attach = None if m["attach"] is None else AttachmentSpec(m["attach"]["to"], m["attach"]["s"])
+        return MemberSpec(name, tuple(m["start_G"]), segments, tuple(m["chord_direction_G"]), attach=attach,
+                          rigid=m["rigid"])
 
     def model_spec(self, static_loads=None, dynamic_loads=None, elements=None, member=None, prescribed_root=None,
                    point_masses=None, stiffness_factor=None, gravity=True):

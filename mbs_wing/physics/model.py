@@ -20,7 +20,7 @@ from typing import Callable, Optional
 import numpy as np
 import exudyn as exu
 import exudyn.itemInterface as eii
-from exudyn.rigidBodyUtilities import RigidBodyInertia, RotationMatrix2RotXYZ, RotXYZ2RotationMatrix
+from exudyn.rigidBodyUtilities import HomogeneousTransformation, RigidBodyInertia, RotationMatrix2RotXYZ, RotXYZ2RotationMatrix
 
 from ..errors import InputError
 from .geometry import discretise_axis, AxisDiscretisation
@@ -435,25 +435,26 @@ class BeamModel:
 
     def _add_rigid_link(self, master, slave):
         """Generic joint (six axes) holding node `slave` rigidly to node `master` in their
-        reference relative pose; an offset point is carried by a massless rigid body on the
-        master node."""
+        reference relative pose: the master's marker sits at the slave's reference position and
+        frame (its localHT), the slave's marker is the node itself."""
         mbs = self.mbs
         r_m, C_m = self._node_reference(master)
         r_s, C_s = self._node_reference(slave)
         d_M = C_m.T @ (r_s - r_m)
-        if np.linalg.norm(d_M) > 1e-12 * max(1.0, np.linalg.norm(r_m)):
+        if np.linalg.norm(d_M) <= 1e-12 * max(1.0, np.linalg.norm(r_m)):
+            d_M = np.zeros(3)
+        local = HomogeneousTransformation(C_m.T @ C_s, d_M).tolist()
+        if np.any(d_M):
+            # a node marker cannot sit away from its node: a massless rigid body on the master
+            # node carries the offset point
             if master not in self._link_hosts:
                 self._link_hosts[master] = mbs.AddObject(eii.ObjectRigidBody(nodeNumber=master, mass=0.0,
                                                                              inertia=[0.0] * 6))
-            marker_m = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self._link_hosts[master],
-                                                         localPosition=d_M.tolist()))
+            marker_m = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=self._link_hosts[master], localHT=local))
         else:
-            d_M = np.zeros(3)
-            marker_m = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=master))
+            marker_m = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=master, localHT=local))
         marker_s = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=slave))
         joint = mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[marker_m, marker_s], constrainedAxes=[1] * 6,
-                                                     rotationMarker0=np.eye(3).tolist(),
-                                                     rotationMarker1=(C_s.T @ C_m).tolist(),
                                                      visualization=eii.VObjectJointGeneric(show=False)))
         self.rigid_links.append((master, slave, d_M, joint))
 

@@ -22,10 +22,21 @@ SEGMENT = Table("Piece of a member's reference axis (`type` = 'straight' or 'arc
                 "start_tangent": renamed("start_tangent_G", "global frame")}),
 })
 
+ATTACH = Table("Rigid attachment of a member's root (its start point) to the structure.", (
+    Field("to", "string", REQUIRED, description="'body' (the free-floating body of [root] type 'free_body', at the "
+          "member's start point), 'ground' (clamped) or the name of another member"),
+    Field("s", "number", 0.0, "m", "arc length on the member named by `to` (a node of it, at this member's start)",
+          ge=0),
+))
+
 MEMBER = Table("Beam member: a reference axis made of segments, root to tip.", (
     Field("start_G", "vector3", [0.0, 0.0, 0.0], "m", "root point", frame="G"),
     Field("chord_direction_G", "vector3", [1.0, 0.0, 0.0], "-", "leading-to-trailing-edge direction fixing the section "
           "frames", nonzero=True, frame="G"),
     Field("segments", "array", REQUIRED, description="[[members.<name>.segments]] root to tip", table=SEGMENT),
+    Field("attach", "table", None, description="rigid attachment of the root ({to = 'body' | 'ground' | "
+          "'<member>', s = ...}); none: the member is supported by [root] only", table=ATTACH),
+    Field("rigid", "bool", False, description="no flexible coordinates: every node follows the attachment rigidly "
+          "(the beam's mass stays, its stiffness is not used); needs `attach`"),
 ), renamed={"start": renamed("start_G", "global frame"),
             "chord_direction": renamed("chord_direction_G", "global frame")})

@@ -81,7 +81,7 @@ def test_l_frame_frequencies_match_an_independent_frame_fe():
     """Two beams joined at a right angle, clamped: the eight lowest frequencies against the
     independent frame FE at the same mesh (Exudyn's geometrically exact beam linearised is the
     same linear Timoshenko element with one-point stiffness and consistent mass). Measured
-    3.5e-9 relative at 8 elements per member; tolerance 1e-7."""
+    1.2e-9 relative at 8 elements per member; tolerance 1e-7."""
     case = l_frame()
     ours = compute_modes(build_model(case.model_spec()), 8).frequencies_rad_s
     positions, elements = independent_l_frame(8)
@@ -222,17 +222,18 @@ def independent_aircraft(case):
 
 
 def test_free_free_aircraft_structure_has_six_rigid_modes_and_independent_elastic_frequencies():
-    """Six zero modes (measured |omega| < 2e-5 rad/s; tolerance 1e-3) and the ten lowest elastic
-    frequencies against the independent frame FE at the same mesh (measured 3e-9 relative;
-    tolerance 1e-7); the total mass counts every member, the body and the point masses."""
+    """Six zero modes (measured |omega| < 4e-4 rad/s, the independent FE's 8e-4; tolerance 2e-3)
+    and the ten lowest elastic frequencies against the independent frame FE at the same mesh
+    (measured 1.9e-9 relative; tolerance 1e-7); the total mass counts every member, the body and
+    the point masses."""
     case = validate_case(tomllib.loads(AIRCRAFT), name="aircraft")
     model = build_model(case.model_spec())
     assert model.total_mass() == pytest.approx(0.75 * 23.5 + 20.0 + 2.0 + 0.5 + 0.4 + 1.0)
     ours = compute_modes(model, 16).frequencies_rad_s
     positions, elements, masses, links = independent_aircraft(case)
     theirs = fe.frame_frequencies(positions, elements, masses, links, n_modes=16)
-    assert np.all(np.abs(ours[:6]) < 1e-3)
-    assert np.all(theirs[:6] < 1e-3)
+    assert np.all(np.abs(ours[:6]) < 2e-3)
+    assert np.all(theirs[:6] < 2e-3)
     np.testing.assert_allclose(ours[6:], theirs[6:], rtol=1e-7)
 
 

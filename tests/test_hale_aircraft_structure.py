@@ -19,6 +19,9 @@ sys.path.insert(0, str(Path(__file__).parent))
 import independent_beam_fe as fe  # noqa: E402
 
 DATA = json.loads((ROOT / "benchmarks" / "peers" / "data" / "hale_aircraft.json").read_text())
+# SHARPy 2.4's own Modal solution of the model at n_elem_multiplier = 4 (peer output, written by
+# benchmarks/peers/hale_structure_modes.py --multiplier 4): 10 rigid-body coordinates, then elastic
+SHARPY_X4 = json.loads((ROOT / "benchmarks" / "peers" / "results" / "hale_structure_modes_x4.json").read_text())
 
 
 def sharpy_frame(lumped_inertia=None):
@@ -51,7 +54,8 @@ def test_hale_aircraft_structure_matches_sharpys_model_data():
     kg m^2 inertia that SHARPy's lumped mass does not have (tolerance 5e-5); with that inertia in
     the independent FE too, measured 9e-7 (tolerance 3e-6)."""
     case = load_case(ROOT / "cases" / "hale_aircraft.toml")
-    model = build_model(case.model_spec())
+    model = build_model(case.model_spec(elements=6, member="right_wing"))        # SHARPy's 33 nodes
+    assert model.n_ode2 == 6 * (33 + 7)           # each of the 7 joined members has its own root node
     assert model.total_mass() == pytest.approx(DATA["totals"]["mass_kg"], rel=1e-12)
     ours = compute_modes(model, 16).frequencies_rad_s
     positions, elements, masses = sharpy_frame()
@@ -61,3 +65,15 @@ def test_hale_aircraft_structure_matches_sharpys_model_data():
     body_inertia = np.asarray(case.data["root"]["inertia_G"])
     same_body = fe.frame_frequencies(*sharpy_frame(lumped_inertia=body_inertia), n_modes=16)
     np.testing.assert_allclose(ours[6:], same_body[6:], rtol=3e-6)
+
+
+def test_hale_aircraft_converged_frequencies_match_sharpys_modal_solution():
+    """The elastic frequencies extrapolated (h^2) from 24 and 48 elements per 12 m of wing against
+    SHARPy's own Modal solver on its model at four times its test's mesh: measured 3.4e-4
+    relative at most (mode 16; SHARPy's quadratic elements at that mesh are not converged to
+    better than about that either); tolerance 1e-3."""
+    case = load_case(ROOT / "cases" / "hale_aircraft.toml")
+    w = {n: compute_modes(build_model(case.model_spec(elements=n, member="right_wing")), 16).frequencies_rad_s[6:]
+         for n in (24, 48)}
+    extrapolated = w[48] + (w[48] - w[24]) / 3.0
+    np.testing.assert_allclose(extrapolated, np.array(SHARPY_X4["frequencies_rad_s"][10:20]), rtol=1e-3)

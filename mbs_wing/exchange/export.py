@@ -44,7 +44,8 @@ def model_data(case, model, basis, aero_member=None):
         pm_mass.append(pm.mass)
         pm_off.append(pm.offset_S)
         pm_J.append(np.zeros((3, 3)) if pm.inertia_S is None else pm.inertia_S)
-    fixed = np.setdiff1d(np.arange(basis.n_dof), basis.free)
+    dependent = np.zeros(0, int) if basis.dependent is None else basis.dependent
+    fixed = np.setdiff1d(np.arange(basis.n_dof), np.union1d(basis.free, dependent))
     data = dict(member_names=names, node_member=[names.index(m) for m in basis.node_member],
                 node_position=np.array(r0), node_arc_length=basis.s, node_frame=np.array(R0),
                 element_nodes=np.array(conn, dtype=int), element_length=np.array(length),
@@ -54,6 +55,8 @@ def model_data(case, model, basis, aero_member=None):
                 point_mass_offset=np.array(pm_off, dtype=float).reshape(-1, 3),
                 point_mass_inertia=np.array(pm_J, dtype=float).reshape(-1, 3, 3),
                 fixed_dof=fixed, free_dof=basis.free)
+    if dependent.size:
+        data.update(dependent_dof=dependent, dependency=basis.dependency)
     if case.has_aero:
         aero = case.aero_spec()
         h = model.members[aero.member]
@@ -205,7 +208,7 @@ def build_exchange(case, name, elements=None, n_modes=None, model_kind=None, pro
         model = build_model(case.model_spec(static_loads=loads, elements=elements, member=member))
         state = solve_static(model, static_settings(settings)).state if loads else None
         lin = linearise_structure(model, state=state)
-        basis = nodal_basis(model, lin.free)
+        basis = nodal_basis(model, lin.free, lin.T)
         n = n_modes or settings.get("n_modes") or 10
         data = {**head, **model_data(case, model, basis), **structure_data(model, lin, basis, n)}
         if kind == "modes":
@@ -251,7 +254,7 @@ def _flight_exchange(case, name, settings, head, elements, n_modes, model_kind, 
     ff.supports_active(False)
     try:
         model.mbs.systemData.SetODE2Coordinates(trim.state.q, CFG.Current)
-        basis = nodal_basis(model, system.structure.free)
+        basis = nodal_basis(model, system.structure.free, system.structure.T)
         structure = structure_data(model, system.structure, basis, n_modes or 10)
         aero = aero_data(ff.coupling, system, basis, trim.state)
         rigid = basis.vectors(ff.rigid_body_modes(system))
@@ -286,7 +289,7 @@ def _flutter_exchange(case, name, settings, head, elements, n_modes, model_kind,
     state = static_aeroelastic(cp, replace(static)).state
     system = linearise_coupled(cp, state)
     model = cp.model
-    basis = nodal_basis(model, system.structure.free)
+    basis = nodal_basis(model, system.structure.free, system.structure.T)
     n = n_modes or settings["n_modes"]
     structure = structure_data(model, system.structure, basis, n)
     structure.update(coupled_data(system, basis))

@@ -65,6 +65,10 @@ VARIABLES = (
       "model"),
     V("fixed_dof", ("n_fixed",), "-", "nodal DOFs held by the boundary conditions (1-based)", "model", "index"),
     V("free_dof", ("n_free",), "-", "nodal DOFs of M, D, K (1-based, ascending)", "model", "index"),
+    V("dependent_dof", ("n_dependent",), "-", "nodal DOFs of nodes joined rigidly to other members' nodes (joined "
+      "members): neither free nor fixed, they follow the free DOFs (1-based)", "model", "index"),
+    V("dependency", ("n_dependent", "n_free"), "-", "dependent DOFs from the free DOFs, x_dependent = dependency "
+      "x_free (a rigid joint: translation u + theta x d, rotation theta)", "model"),
     V("aero_member", (), "-", "member carrying the aerodynamic strips", "model", "text"),
     V("strip_element", ("n_strips",), "-", "element of each aerodynamic strip (1-based; strips = elements of "
       "aero_member, root to tip)", "model", "index"),

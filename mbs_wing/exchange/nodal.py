@@ -35,6 +35,8 @@ class NodalBasis:
     free: np.ndarray
     exudyn_free: np.ndarray
     T: np.ndarray
+    dependent: np.ndarray = None     # nodal DOFs of nodes joined rigidly to others (neither free nor fixed)
+    dependency: np.ndarray = None    # (n_dependent, n_free): x_dependent = dependency @ x_free
 
     @property
     def n_dof(self):
@@ -51,12 +53,16 @@ class NodalBasis:
         q_free = np.asarray(q_free)
         out = np.zeros((self.n_dof,) + q_free.shape[1:], dtype=np.result_type(q_free, float))
         out[self.free] = self.T @ q_free
+        if self.dependent is not None and self.dependent.size:
+            out[self.dependent] = self.dependency @ out[self.free]
         return out
 
 
-def nodal_basis(model, exudyn_free):
+def nodal_basis(model, exudyn_free, exudyn_T=None):
     """NodalBasis of a built model about its current configuration; exudyn_free: the free ODE2
-    coordinates of its linearisation (LinearStructure.free). InputError when the model has ODE2
+    coordinates of its linearisation (LinearStructure.free); exudyn_T: its T (joined members:
+    the coordinates of joined nodes from the free ones), whose joined nodes' DOFs become the
+    basis' dependent DOFs. InputError when the model has ODE2
     coordinates that are not beam-node coordinates (a free-flying body) or constraints that
     split a node's rotation coordinates."""
     nodes, members, s, coord = [], [], [], []
@@ -95,8 +101,14 @@ def nodal_basis(model, exudyn_free):
         raise InputError("--analysis", "the constraints hold only some rotation angles of a node at a non-trivial "
                          "rotation: the free set has no nodal-basis equivalent")
     T = T_full[np.ix_(free, cols)]
+    dependent = dependency = None
+    if exudyn_T is not None:
+        X = T_full @ np.asarray(exudyn_T)[coord, :]            # all nodal DOFs from the free coordinates
+        X[np.abs(X) < 1e-12] = 0.0
+        dependent = np.setdiff1d(np.nonzero(np.abs(X).sum(axis=1) > 0)[0], free)
+        dependency = X[dependent] @ np.linalg.inv(T)
     return NodalBasis(np.array(nodes), members, np.array(s), coord, T_full, free,
-                      np.asarray(exudyn_free, dtype=int), T)
+                      np.asarray(exudyn_free, dtype=int), T, dependent, dependency)
 
 
 def reference_state(model, basis):

@@ -134,7 +134,7 @@ def _dimensions(data, where):
 def _indices(data, dims, where):
     """1-based indices (0-based after reading) inside the counts they index."""
     ranges = (("node_member", "n_members"), ("element_nodes", "n_nodes"), ("point_mass_node", "n_nodes"),
-              ("fixed_dof", "n_dof"), ("free_dof", "n_dof"), ("strip_element", "n_elements"),
+              ("fixed_dof", "n_dof"), ("free_dof", "n_dof"), ("dependent_dof", "n_dof"), ("strip_element", "n_elements"),
               ("panel_strip", "n_strips"), ("time_root_node", "n_nodes"), ("time_tip_node", "n_nodes"))
     for name, dim in ranges:
         if name not in data or np.size(data[name]) == 0:

@@ -263,3 +263,51 @@ def test_attachment_cycle_is_an_error():
     with pytest.raises(InputError, match="cycle") as error:
         validate_case(raw, name="x")
     assert error.value.field in ("members.b.attach.to", "members.c.attach.to")
+
+
+def test_l_frame_free_vibration_follows_the_independent_modal_superposition():
+    """Nonlinear time integration of the joined frame: released from the static shape of a 1 N
+    tip force (5 mm, linear range), the tip's flatwise motion against the modal superposition of
+    the independent frame FE at the same mesh, q(t) = sum phi_i phi_i^T M q0 cos(w_i t), over one
+    period of mode 1. Measured 1.2e-3 of the amplitude at most (step 0.5 ms; 3.1e-3 at 1 ms: the
+    trapezoidal rule's phase error of the higher modes); tolerance 4e-3."""
+    from mbs_wing.physics.dynamic import DynamicSettings, simulate
+    import scipy.linalg as sl
+    case = l_frame()
+    model = build_model(case.model_spec(dynamic_loads={"tip": lambda t: 0.0}))   # factor 1 in statics only
+    solve_static(model)
+    history = simulate(model, DynamicSettings(t_end=0.5, step_size=5e-4),
+                       outputs={"tip": lambda m: m.tip_displacement("b")})
+    positions, elements = independent_l_frame(8)
+    M, K, _ = fe.assemble_frame(positions, elements)
+    free = np.arange(6, M.shape[0])
+    f = np.zeros(M.shape[0])
+    f[6 * (len(positions) - 1) + 2] = 1.0
+    q0 = np.linalg.solve(K[np.ix_(free, free)], f[free])
+    w2, X = sl.eigh(K[np.ix_(free, free)], M[np.ix_(free, free)])
+    amplitudes = X.T @ M[np.ix_(free, free)] @ q0
+    tip = 6 * (len(positions) - 1) + 2 - 6
+    expected = (X[tip] * amplitudes) @ np.cos(np.outer(np.sqrt(w2), history.t))
+    got = history.data["tip"][:, 2]
+    assert np.max(np.abs(got - expected)) < 4e-3 * np.max(np.abs(expected))
+
+
+def test_export_of_a_joined_frame_covers_every_member():
+    """The exchange export of the L-frame: every member's nodes, the joined root as dependent DOFs
+    (equal to its master's: the joint has no offset), M and K on the free DOFs giving the
+    independent FE's frequencies (measured 1.3e-9; tolerance 1e-7), and mode shapes at all nodes."""
+    import scipy.linalg as sl
+    from mbs_wing.exchange.export import build_exchange
+    case = l_frame()
+    data = build_exchange(case, "modes")
+    assert sorted(set(data["node_member"])) == [0, 1]
+    dependent, free = data["dependent_dof"], data["free_dof"]
+    assert dependent.size == 6 and np.intersect1d(dependent, free).size == 0
+    assert np.intersect1d(dependent, data["fixed_dof"]).size == 0
+    w = np.sqrt(np.sort(sl.eigvalsh(data["K"], data["M"]))[:8])
+    positions, elements = independent_l_frame(8)
+    np.testing.assert_allclose(w, fe.frame_frequencies(positions, elements, clamped=[0], n_modes=8), rtol=1e-7)
+    shapes = data["mode_shape"]
+    np.testing.assert_allclose(shapes[dependent], data["dependency"] @ shapes[free], atol=1e-12)
+    tip_of_a = 6 * 8                      # node 9 of a (nodes listed member by member)
+    np.testing.assert_allclose(shapes[dependent], shapes[tip_of_a:tip_of_a + 6], atol=1e-9)

@@ -34,8 +34,8 @@ MEMBER = Table("Beam member: a reference axis made of segments, root to tip.", (
     Field("chord_direction_G", "vector3", [1.0, 0.0, 0.0], "-", "leading-to-trailing-edge direction fixing the section "
           "frames", nonzero=True, frame="G"),
     Field("segments", "array", REQUIRED, description="[[members.<name>.segments]] root to tip", table=SEGMENT),
-    Field("attach", "table", None, description="rigid attachment of the root ({to = 'body' | 'ground' | "
-          "'<member>', s = ...}); none: the member is supported by [root] only", table=ATTACH),
+    Field("attach", "table", None, description="rigid attachment of the root, {to = ..., s = ...}; none: the "
+          "member is supported by [root] only", table=ATTACH),
     Field("rigid", "bool", False, description="no flexible coordinates: every node follows the attachment rigidly "
           "(the beam's mass stays, its stiffness is not used); needs `attach`"),
 ), renamed={"start": renamed("start_G", "global frame"),

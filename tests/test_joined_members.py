@@ -311,3 +311,20 @@ def test_export_of_a_joined_frame_covers_every_member():
     np.testing.assert_allclose(shapes[dependent], data["dependency"] @ shapes[free], atol=1e-12)
     tip_of_a = 6 * 8                      # node 9 of a (nodes listed member by member)
     np.testing.assert_allclose(shapes[dependent], shapes[tip_of_a:tip_of_a + 6], atol=1e-9)
+
+
+def test_rigid_member_static_tip_deflection_matches_beam_theory():
+    """b rigid (no flexible coordinates): its tip follows a's tip, w = F a^3 / 3 EI + F b^2 a / GJ
+    + F a / GA (b's own bending and shear gone). Measured 5.7e-5 relative at 32 elements of a (the
+    beam's 1/n^2); tolerance 2e-4; b's nodes stay on a straight line."""
+    case = l_frame(**{"members.b.rigid": True})
+    model = build_model(case.model_spec(static_loads={"tip": 1.0}, elements=32))
+    solve_static(model)
+    a, b, F = 4.0, 3.0, 1.0
+    EI, GJ, GA = SECTION["EI_flat"], SECTION["GJ"], SECTION["GA_flat"]
+    expected = F * a ** 3 / (3 * EI) + F * b ** 2 * a / GJ + F * a / GA
+    assert model.tip_displacement("b")[2] == pytest.approx(expected, rel=2e-4)
+    r = model.node_positions("b")
+    chord = (r[-1] - r[0]) / np.linalg.norm(r[-1] - r[0])
+    off_line = (r - r[0]) - np.outer((r - r[0]) @ chord, chord)
+    assert np.abs(off_line).max() < 1e-9

@@ -208,7 +208,7 @@ class _Sweeper:
             if cp is not cp0:   # the aerodynamic part of the mode is in the other coupling's states
                 z[2 * n:] = 0.0
             state = perturbed_state(state, system, z)
-            q_tt0[free] += (lam_j ** 2 * phi[:n]).real   # the mode's own acceleration: no O(step) start error
+            q_tt0 += system.structure.expand((lam_j ** 2 * phi[:n]).real)   # the mode's own acceleration: no O(step) start error
         cp.model.set_state(state)
         cp.invalidate_caches()
         rates = (q_tt0, cp.aero_state_rates(0.0) if cp.ode1_node is not None else None)

@@ -128,8 +128,9 @@ def add_stiffness_damping(ff, system, beta):
     Rigid-body motions carry no elastic stiffness, so they stay undamped."""
     from ..physics.linear import structural_matrices
     n = system.n_q
-    free = system.structure.free
-    K = structural_matrices(ff.model, include_loads=False)[1][np.ix_(free, free)]
+    free, T = system.structure.free, system.structure.T
+    K = structural_matrices(ff.model, include_loads=False)[1]
+    K = K[np.ix_(free, free)] if T is None else T.T @ K @ T
     system.A[n:2 * n, n:2 * n] -= beta * K
     return system
 

@@ -32,7 +32,7 @@ def nodal_load_vector(model, lin, point_forces, state=None):
         angles = np.asarray(model.mbs.GetNodeParameter(node, "referenceCoordinates"))[3:] + q0[idx[3:]]
         b[idx[:3]] += pf.force
         b[idx[3:]] += tait_bryan_xyz_rate_matrix(angles).T @ np.asarray(pf.moment, dtype=float)
-    return b[lin.free]
+    return lin.generalised(b)
 
 
 def newmark_linear(M, D, K, load, t):

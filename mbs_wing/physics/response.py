@@ -83,12 +83,11 @@ def perturbed_state(state, system, z):
     """SystemState `state` plus the real perturbation z = [q, q_t, x_a] (free coordinates) of a
     CoupledLinearSystem linearised about it (ODE2 coordinates, velocities, ODE1 states)."""
     n = system.n_q
-    free = system.structure.free
     out = state.copy()
     if out.q_t is None:
         out.q_t = np.zeros_like(out.q)
-    out.q[free] += z[:n]
-    out.q_t[free] += z[n:2 * n]
+    out.q = out.q + system.structure.expand(z[:n])      # joined nodes follow their masters
+    out.q_t = out.q_t + system.structure.expand(z[n:2 * n])
     if out.x is not None and out.x.size and z.size > 2 * n:
         out.x = out.x + z[2 * n:]
     return out
@@ -114,8 +113,7 @@ def mode_response(coupling, eigenvalue_guess, amplitude=2e-3, t_end=2.0, step_si
     # consistent initial rates (the static state has none): accelerations Re(lambda^2 phi) of the
     # mode, aero-state derivatives from the ODE1 right-hand side of the perturbed state;
     # with zeros the first trapezoidal step is off by O(step) and so is the identified rate
-    q_tt0 = np.zeros(coupling.model.n_ode2)
-    q_tt0[system.structure.free] = (lam[j] ** 2 * phi[:n]).real
+    q_tt0 = system.structure.expand((lam[j] ** 2 * phi[:n]).real)
     rates = (q_tt0, coupling.aero_state_rates(0.0) if coupling.ode1_node is not None else None)
     member = coupling.member
     normal = coupling.handle.axis.C_GS[-1][:, 2]
@@ -159,10 +157,11 @@ def wing_outputs(coupling):
             "root_shear": section(0, 2)}
 
 
-def output_jacobian(model, outputs, free, state, h=1e-7, h_v=1e-4):
+def output_jacobian(model, outputs, free, state, h=1e-7, h_v=1e-4, T=None):
     """Values y0 (k,) and Jacobians J_q, J_v (k, n_free) of scalar outputs name -> f(model) with
     respect to the free ODE2 coordinates and their rates at `state`, by central differences
-    (J_v is zero for outputs of the configuration alone)."""
+    (J_v is zero for outputs of the configuration alone). T: LinearStructure.T of joined members
+    (a free coordinate then moves the nodes joined to it too)."""
     import exudyn as exu
     CUR = exu.ConfigurationType.Current
     sd = model.mbs.systemData
@@ -181,7 +180,10 @@ def output_jacobian(model, outputs, free, state, h=1e-7, h_v=1e-4):
         for J, step, setter, base in ((J_q, h, sd.SetODE2Coordinates, q0), (J_v, h_v, sd.SetODE2Coordinates_t, v0)):
             for c, i in enumerate(free):
                 d = np.zeros_like(base)
-                d[i] = step
+                if T is None:
+                    d[i] = step
+                else:
+                    d = step * T[:, c]
                 setter(base + d, CUR)
                 yp = values()
                 setter(base - d, CUR)
@@ -286,7 +288,7 @@ def input_vector(coupling, system, state, apply, h):
         apply(0.0)
         coupling.model.set_state(state)
     b = np.zeros(system.A.shape[0])
-    b[n:2 * n] = (plus - minus)[free] / (2 * h)
+    b[n:2 * n] = system.structure.generalised(plus - minus) / (2 * h)
     return b
 
 
@@ -297,7 +299,7 @@ def _respond(coupling, state, system, inputs: ResponseInputs, outputs, t_end, st
     import time
     model = coupling.model
     names = list(outputs)
-    y0, J_q, J_v = output_jacobian(model, outputs, system.structure.free, state)
+    y0, J_q, J_v = output_jacobian(model, outputs, system.structure.free, state, T=system.structure.T)
     t_lin = np.linspace(0.0, t_end, int(round(t_end / step_size)) + 1)
 
     # linear: E dz/dt = A z + B_w w_g + B_wd dw_g/dt + sum_i b_i u_i(t)

@@ -198,46 +198,36 @@ def joint_geometric_stiffness(model, T):
     """(n_free, n_free) -(dT/dq_free)^T f: the part of the reduced tangent of T(q)^T f(q) that
     comes from the joints turning with the structure (f: the right-hand side without joint
     reactions, i.e. the force a slave node passes to its master). Zero in an unloaded state; the
-    derivative of T by central differences along its own columns."""
+    derivative of T (its joined rows) by central differences along its own columns."""
     mbs = model.mbs
     q0 = np.array(mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Initial))
     solver = initialised_solver(mbs)
     solver.ComputeODE2RHS(mbs)
     f = np.array(solver.GetSystemResidual())[:q0.size]
-    if not np.any(f):
+    free, _ = reduction(model, q0)
+    dependent, _ = _joined_rows(model, q0)
+    if not np.any(f[dependent]):
         return np.zeros((T.shape[1], T.shape[1]))
     h = 1e-6
     G = np.zeros((T.shape[1], T.shape[1]))
     for j in range(T.shape[1]):
-        dT = (reduction(model, q0 + h * T[:, j])[1] - reduction(model, q0 - h * T[:, j])[1]) / (2 * h)
-        G[:, j] = dT.T @ f
+        d_rows = (_joined_rows(model, q0 + h * T[:, j])[1] - _joined_rows(model, q0 - h * T[:, j])[1]) / (2 * h)
+        G[:, j] = d_rows[:, free].T @ f[dependent]
     return G
 
 
-def reduction(model, q=None):
-    """(free, T) of a model about ODE2 coordinates q (default its initial state): the free
-    coordinates (not held by constant constraints nor by a rigid link) and T (n_ode2, n_free)
-    with q = T q_free to first order (None when the model has no rigid links: q[free] = q_free).
-
-    A slave node held rigidly to its master with offset d (master frame) moves as
-    du_s = du_m + dphi x d_G and turns by dphi_s = dphi_m (d_G: the offset turned with the master,
-    dphi = G(angles) dangles the rotation increment in G of Tait-Bryan xyz angle changes), so its
-    rows of T are [[I, -[d_G]x G_m], [0, G_s^-1 G_m]] times its master's rows. The joint's
-    reaction enters the reduced tangent through the solver's Jacobian of the joint terms."""
+def _joined_rows(model, q):
+    """(dependent (k,), rows (k, n_ode2)): the ODE2 coordinates of the joined (slave) nodes and
+    their rows of the full first-order map q = T_full q (see reduction) about coordinates q."""
     from .modes import tait_bryan_xyz_rate_matrix
-    n = model.n_ode2
-    fixed = model.fixed_coordinates
-    if not model.rigid_links:
-        return np.setdiff1d(np.arange(n), fixed), None
     mbs = model.mbs
-    if q is None:
-        q = np.array(mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Initial))
+    n = model.n_ode2
 
     def angles(node):
         ref = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), dtype=float)[3:6]
         return ref + q[model.node_coordinate_indices(node)[3:]]
 
-    T_full = np.eye(n)
+    rows = {}                         # coordinate index -> its row of T_full (dependent coordinates only)
     pending = list(model.rigid_links)
     slaves = {int(link[1]) for link in pending}
     while pending:                    # masters first (a master may itself be a slave of another link)
@@ -254,9 +244,33 @@ def reduction(model, q=None):
             A[:3, 3:] = -skew @ G_m
             A[3:, 3:] = np.linalg.solve(tait_bryan_xyz_rate_matrix(a_s), G_m)
             i_m, i_s = model.node_coordinate_indices(master), model.node_coordinate_indices(slave)
-            T_full[i_s] = A @ T_full[i_m]
+            master_rows = np.array([rows[i] if i in rows else np.eye(1, n, i)[0] for i in i_m])
+            for i, row in zip(i_s, A @ master_rows):
+                rows[int(i)] = row
             slaves.discard(int(slave))
         pending = [link for link in pending if int(link[1]) in slaves]
-    dependent = np.concatenate([model.node_coordinate_indices(link[1]) for link in model.rigid_links])
+    dependent = np.array(sorted(rows), dtype=int)
+    return dependent, np.array([rows[i] for i in dependent])
+
+
+def reduction(model, q=None):
+    """(free, T) of a model about ODE2 coordinates q (default its initial state): the free
+    coordinates (not held by constant constraints nor by a rigid link) and T (n_ode2, n_free)
+    with q = T q_free to first order (None when the model has no rigid links: q[free] = q_free).
+
+    A slave node held rigidly to its master with offset d (master frame) moves as
+    du_s = du_m + dphi x d_G and turns by dphi_s = dphi_m (d_G: the offset turned with the master,
+    dphi = G(angles) dangles the rotation increment in G of Tait-Bryan xyz angle changes), so its
+    rows of T are [[I, -[d_G]x G_m], [0, G_s^-1 G_m]] times its master's rows. About a loaded
+    state the joints' turning adds joint_geometric_stiffness to the reduced tangent."""
+    n = model.n_ode2
+    fixed = model.fixed_coordinates
+    if not model.rigid_links:
+        return np.setdiff1d(np.arange(n), fixed), None
+    if q is None:
+        q = np.array(model.mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Initial))
+    dependent, rows = _joined_rows(model, q)
+    T_full = np.eye(n)
+    T_full[dependent] = rows
     free = np.setdiff1d(np.arange(n), np.union1d(fixed, dependent))
     return free, T_full[:, free]

@@ -30,7 +30,7 @@ from .physics.aero_models import (StripSettings, VLMSettings, make_operator, non
 from .physics.flight import FreeFlight, PointDrag, Propulsor, TrimSettings
 from .physics.geometry import ArcSegment, StraightSegment, discretise_axis
 from .physics.model import (AttachmentSpec, MemberSpec, ModelSpec, PointForceSpec, PointMassSpec, PrescribedRootSpec,
-                            RigidBodySpec, build_model)
+                            RigidBodySpec, attachment_node, build_model, check_attachment_cycles)
 from .physics.laminate import (Laminate, OrthotropicMaterial, check_lamination_parameters,
                                rotated_lamination_parameters)
 from .physics.sections import Section
@@ -412,32 +412,15 @@ class Case:
                 if to == name:
                     raise InputError(f"{where}.attach.to", "a member cannot be attached to itself")
                 parents[name] = to
-        for name in parents:
-            chain = [name]
-            while chain[-1] in parents:
-                chain.append(parents[chain[-1]])
-                if chain[-1] in chain[:-1]:
-                    raise InputError(f"members.{name}.attach.to", "the attachments form a cycle: "
-                                     + " -> ".join(chain[chain.index(chain[-1]):]))
+        check_attachment_cycles(parents)
         if not parents and not any(m["attach"] for m in members.values()):
             return
         axes = self.member_axes()
         for name, m in members.items():
             if m["attach"] is None or m["attach"]["to"] in ("body", "ground"):
                 continue
-            to, s = m["attach"]["to"], m["attach"]["s"]
-            axis, where = axes[to], f"members.{name}.attach.s"
-            if s > axis.s[-1] * (1 + 1e-9):
-                raise InputError(where, f"arc length {s:g} m is beyond the end of member {to!r} (length "
-                                 f"{axis.s[-1]:g} m)")
-            i = int(np.argmin(np.abs(axis.s - s)))
-            tolerance = 1e-6 * max(1.0, float(axis.s[-1]))
-            if abs(axis.s[i] - s) > tolerance:
-                raise InputError(where, f"must be at a node of member {to!r} (the nearest is at s = {axis.s[i]:.6g} m)")
-            gap = float(np.linalg.norm(axis.r_G[i] - axes[name].r_G[0]))
-            if gap > tolerance:
-                raise InputError(f"members.{name}.start_G", f"must coincide with the attachment point on member {to!r} "
-                                 f"at s = {s:g} m, {np.round(axis.r_G[i], 9).tolist()} ({gap:.3g} m away)")
+            to = m["attach"]["to"]
+            attachment_node(axes[to], axes[name], m["attach"]["s"], to, f"members.{name}")
         aero = d.get("aero")
         if aero and members[aero["member"]]["attach"] is not None:
             raise InputError("aero.member", f"member {aero['member']!r} is attached to another part of the structure; "

@@ -388,19 +388,11 @@ class BeamModel:
                 if to == m.name:
                     raise InputError(f"{where}.attach.to", "a member cannot be attached to itself")
                 parents[m.name] = to
-        for name in parents:                      # cycles: follow the parents until the chain ends
-            seen, current = [name], name
-            while current in parents:
-                current = parents[current]
-                if current in seen:
-                    raise InputError(f"members.{name}.attach.to", "the attachments form a cycle: "
-                                     + " -> ".join(seen[seen.index(current):] + [current]))
-                seen.append(current)
+        check_attachment_cycles(parents)
         for m in self.spec.members:
             if m.attach is None:
                 continue
             h, where = self.members[m.name], f"members.{m.name}"
-            tolerance = 1e-6 * max(1.0, float(h.axis.s[-1]))
             to = m.attach.to
             if to == "ground":
                 master = None
@@ -411,16 +403,7 @@ class BeamModel:
                 master = self.body_node
             else:
                 parent = self.members[to]
-                i = parent.nearest_node(m.attach.s, f"{where}.attach.s")
-                if abs(parent.axis.s[i] - m.attach.s) > tolerance:
-                    raise InputError(f"{where}.attach.s", f"must be at a node of member {to!r} (the nearest is at "
-                                     f"s = {parent.axis.s[i]:.6g} m)")
-                gap = np.linalg.norm(parent.axis.r_G[i] - h.axis.r_G[0])
-                if gap > tolerance:
-                    raise InputError(f"{where}.start_G", f"must coincide with the attachment point on member {to!r} "
-                                     f"at s = {m.attach.s:g} m, {np.round(parent.axis.r_G[i], 9).tolist()} "
-                                     f"({gap:.3g} m away)")
-                master = parent.nodes[i]
+                master = parent.nodes[attachment_node(parent.axis, h.axis, m.attach.s, to, where)]
             for node in (h.nodes if m.rigid else h.nodes[:1]):
                 if master is None:
                     self._fix_node(node)
@@ -698,6 +681,39 @@ class BeamModel:
         if self.spec.body is not None:
             m += self.spec.body.mass
         return m
+
+
+def attachment_node(parent_axis, axis, s, parent, where):
+    """Index of the node of the parent member (AxisDiscretisation parent_axis, name `parent`) at
+    arc length s, where a member (axis) is attached; InputError naming <where>.attach.s when s is
+    beyond the parent or not at one of its nodes, <where>.start_G when that node is not the
+    member's start point."""
+    total = float(parent_axis.s[-1])
+    tolerance = 1e-6 * max(1.0, total)
+    if not (np.isfinite(s) and s <= total + tolerance):
+        raise InputError(f"{where}.attach.s", f"arc length {s:g} m is beyond the end of member {parent!r} "
+                         f"(length {total:g} m)")
+    i = int(np.argmin(np.abs(parent_axis.s - s)))
+    if abs(parent_axis.s[i] - s) > tolerance:
+        raise InputError(f"{where}.attach.s", f"must be at a node of member {parent!r} (the nearest is at "
+                         f"s = {parent_axis.s[i]:.6g} m)")
+    gap = float(np.linalg.norm(parent_axis.r_G[i] - axis.r_G[0]))
+    if gap > tolerance:
+        raise InputError(f"{where}.start_G", f"must coincide with the attachment point on member {parent!r} at "
+                         f"s = {s:g} m, {np.round(parent_axis.r_G[i], 9).tolist()} ({gap:.3g} m away)")
+    return i
+
+
+def check_attachment_cycles(parents):
+    """InputError naming members.<name>.attach.to when following the attachments (member name ->
+    the member it is attached to) from some member comes back to it."""
+    for name in parents:
+        chain = [name]
+        while chain[-1] in parents:
+            chain.append(parents[chain[-1]])
+            if chain[-1] in chain[:-1]:
+                raise InputError(f"members.{name}.attach.to", "the attachments form a cycle: "
+                                 + " -> ".join(chain[chain.index(chain[-1]):]))
 
 
 def reference_relative_pose(r0_G, C0_GS, r1_G, C1_GS):

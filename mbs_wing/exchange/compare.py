@@ -10,7 +10,8 @@ zeta_ours with zeta = -Re(lambda) / |lambda| (a damping ratio is already relativ
 damping: its difference is the relative damping measure that stays finite for undamped modes;
 it is not divided by zeta_ours), mac. A pair is flagged when |rel_frequency| or |rel_damping|
 exceeds the tolerance or its MAC is below min_mac (default derived from the tolerance,
-1 - 2 tolerance, at least 0.5: 0.99 for the default 0.005). Static: the displacement
+1 - 2 tolerance, at least 0.5: 0.99 for the default 0.005); a pair of rigid-body modes (both
+below RIGID_FREQUENCY) agrees. Static: the displacement
 difference along the span (per node of the finer mesh, arc length along each member, the
 other mesh interpolated), its maximum (m) and the same relative to our largest displacement.
 Sweeps: at the speeds both files have (within 1e-9 relative), the branches matched by label
@@ -27,6 +28,10 @@ from scipy.optimize import linear_sum_assignment
 from ..errors import InputError
 
 MIN_MAC = 0.99   # the derived threshold at the default tolerance 0.005
+#: rad/s: a pair with both frequencies below this is a pair of rigid-body modes (as modes.compute_modes
+#: labels them): they agree (zero), their round-off frequencies and their shapes within the degenerate
+#: rigid-body subspace are not compared
+RIGID_FREQUENCY = 1e-2
 
 
 def min_mac_for(tolerance):
@@ -154,9 +159,10 @@ def compare_eigen(ours, theirs, tolerance, min_mac=MIN_MAC, n_pairs=None):
     labels_t = list(theirs.get("mode_labels", [])) or [""] * len(lt)
     pairs = []
     for i, j in sorted(zip(rows, cols)):
-        rel_f = float(ft[j] / fo[i] - 1.0) if fo[i] > 0 else float("nan")
-        rel_d = float(_damping(lt[j:j + 1])[0] - _damping(lo[i:i + 1])[0])
-        flagged = not (abs(rel_f) <= tolerance and abs(rel_d) <= tolerance and mac[i, j] >= min_mac)
+        rigid = fo[i] < RIGID_FREQUENCY and ft[j] < RIGID_FREQUENCY
+        rel_f = 0.0 if rigid else (float(ft[j] / fo[i] - 1.0) if fo[i] > 0 else float("nan"))
+        rel_d = 0.0 if rigid else float(_damping(lt[j:j + 1])[0] - _damping(lo[i:i + 1])[0])
+        flagged = not rigid and not (abs(rel_f) <= tolerance and abs(rel_d) <= tolerance and mac[i, j] >= min_mac)
         pairs.append({"ours": int(index[i] + 1), "theirs": int(j + 1), "frequency_ours_rad_s": float(fo[i]),
                       "frequency_theirs_rad_s": float(ft[j]), "label": labels_o[i] if i < len(labels_o) else "",
                       "rel_frequency": rel_f, "rel_damping": rel_d, "mac": float(mac[i, j]), "flagged": bool(flagged)})

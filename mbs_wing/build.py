@@ -31,8 +31,8 @@ from .physics.aero_models import (StripSettings, VLMSettings, make_operator, non
 from .physics.controls import ControlSurface, check_overlap, strip_gains
 from .physics.flight import FreeFlight, PointDrag, Propulsor, TrimSettings
 from .physics.geometry import ArcSegment, StraightSegment, discretise_axis
-from .physics.model import (MemberSpec, ModelSpec, PointForceSpec, PointMassSpec, PrescribedRootSpec,
-                            RigidBodySpec, build_model)
+from .physics.model import (AttachmentSpec, MemberSpec, ModelSpec, PointForceSpec, PointMassSpec, PrescribedRootSpec,
+                            RigidBodySpec, attachment_node, build_model, check_attachment_cycles)
 from .physics.laminate import (Laminate, OrthotropicMaterial, check_lamination_parameters,
                                rotated_lamination_parameters)
 from .physics.sections import Section
@@ -295,6 +295,7 @@ class Case:
         case.check_elements()
         case.check_arc_lengths()
         case.check_controls()
+        case.check_attachments()
         if case.has_aero:
             check_strip_settings(case.aero_spec().strip)
         case.check_closed_form_references()
@@ -397,6 +398,49 @@ class Case:
             if abs(nearest - pd["s"]) > 1e-6 * max(s[-1], 1.0):
                 raise InputError(f"flight.drag_points[{i}].s", f"must be at a node of {pd['member']!r} (nearest "
                                  f"{nearest:.6g} m)")
+
+    def check_attachments(self):
+        """Joined members ([members.<name>] attach): the member attached to exists and is not the
+        member itself, no cycles, the [root] member is not attached too, 'body' needs a free body,
+        s lies on a node of the member attached to and that node coincides with this member's
+        start_G, `rigid` needs `attach`, the [aero] member has no attached (dependent) nodes."""
+        d = self.data
+        members = d["members"]
+        parents = {}
+        for name, m in members.items():
+            where = f"members.{name}"
+            if m["attach"] is None:
+                if m["rigid"]:
+                    raise InputError(f"{where}.rigid", "a rigid member must be attached (`attach`)")
+                continue
+            to = m["attach"]["to"]
+            if name == d["root"]["member"]:
+                raise InputError(f"{where}.attach", f"member {name!r} carries the [root] condition and cannot be "
+                                 "attached too (attach the other members to it)")
+            if to == "body":
+                if d["root"]["type"] != "free_body":
+                    raise InputError(f"{where}.attach.to", "'body' needs a free-floating body ([root] type 'free_body')")
+            elif to != "ground":
+                if to not in members:
+                    raise InputError(f"{where}.attach.to", f"unknown member {to!r}; members: {', '.join(members)}, "
+                                     "or 'body' / 'ground'")
+                if to == name:
+                    raise InputError(f"{where}.attach.to", "a member cannot be attached to itself")
+                parents[name] = to
+        check_attachment_cycles(parents)
+        if not parents and not any(m["attach"] for m in members.values()):
+            return
+        axes = self.member_axes()
+        for name, m in members.items():
+            if m["attach"] is None or m["attach"]["to"] in ("body", "ground"):
+                continue
+            to = m["attach"]["to"]
+            attachment_node(axes[to], axes[name], m["attach"]["s"], to, f"members.{name}")
+        aero = d.get("aero")
+        if aero and members[aero["member"]]["attach"] is not None:
+            raise InputError("aero.member", f"member {aero['member']!r} is attached to another part of the structure; "
+                             "the aerodynamics is linearised on a member with independent nodes: put [aero] on the "
+                             f"[root] member ({d['root']['member']!r})")
 
     def vlm_panels(self, elements=None, n_chordwise=None, wake_length_chords=None):
         """(bound, wake, spanwise, chordwise wake) panel counts of the VLM of the aero member at
@@ -588,7 +632,9 @@ class Case:
                 tangent = None if seg["start_tangent_G"] is None else tuple(seg["start_tangent_G"])
                 segments.append(ArcSegment(seg["radius"], seg["angle_deg"], tuple(seg["center_direction_G"]), n,
                                            seg["section"], twist, tangent))
-        return MemberSpec(name, tuple(m["start_G"]), segments, tuple(m["chord_direction_G"]))
+        attach = None if m["attach"] is None else AttachmentSpec(m["attach"]["to"], m["attach"]["s"])
+        return MemberSpec(name, tuple(m["start_G"]), segments, tuple(m["chord_direction_G"]), attach=attach,
+                          rigid=m["rigid"])
 
     def model_spec(self, static_loads=None, dynamic_loads=None, elements=None, member=None, prescribed_root=None,
                    point_masses=None, stiffness_factor=None, gravity=True):

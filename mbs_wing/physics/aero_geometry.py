@@ -42,16 +42,20 @@ class GeometryRule:
     """Which geometry the aerodynamic operator is built on. geometry: 'reference' (the undeformed
     member, once) or 'deformed' (the member's current shape, rebuilt when a static solution, trim
     or linearisation point has moved by more than `tolerance` from the shape the operator was built
-    on); tolerance: largest panel-corner displacement in mean chords (> 0)."""
+    on); tolerance: largest panel-corner displacement in mean chords (> 0); time_tolerance: the
+    same for the rebuilds during time runs (lattice_tracking), mean chords (> 0)."""
 
     geometry: str = "deformed"
     tolerance: float = 0.01
+    time_tolerance: float = 0.02
 
     def validate(self, where="aero.vlm"):
         if self.geometry not in GEOMETRIES:
             raise InputError(f"{where}.geometry", f"must be one of {', '.join(GEOMETRIES)}, got {self.geometry!r}")
         if not (np.isfinite(self.tolerance) and self.tolerance > 0):
             raise InputError(f"{where}.geometry_tolerance", f"must be > 0, got {self.tolerance!r}")
+        if not (np.isfinite(self.time_tolerance) and self.time_tolerance > 0):
+            raise InputError(f"{where}.time_domain_tolerance", f"must be > 0, got {self.time_tolerance!r}")
 
 
 def cross(a, b):

@@ -51,8 +51,8 @@ class VLMSettings:
     states, aero.interface.vlm_operator; 0 keeps them all), induced_drag: 'trefftz' (the loads
     of the deformed lattice carry the Trefftz-plane induced drag along the free stream; in free
     flight it replaces the near-field streamwise force) or 'near_field'; geometry: 'deformed' (the lattice follows the deformed
-    member, rebuilt when it moved by more than geometry_tolerance mean chords) or 'reference'
-    (aero_geometry.GeometryRule)."""
+    member, rebuilt when it moved by more than geometry_tolerance mean chords; in time runs by more
+    than time_domain_tolerance) or 'reference' (aero_geometry.GeometryRule)."""
 
     n_chordwise: int = 4
     spanwise_subdivisions: int = 1
@@ -64,6 +64,7 @@ class VLMSettings:
     induced_drag: str = "trefftz"
     geometry: str = "deformed"
     geometry_tolerance: float = 0.01
+    time_domain_tolerance: float = 0.02
 
     def operator_options(self):
         """Keyword options of make_operator's 'vlm' kind."""
@@ -83,7 +84,8 @@ def make_operator(model, member, kind, chord, ref_fraction, **options):
         return strip_operator(sections, **{**StripSettings().operator_options(), **options})
     if kind == "vlm":
         options = {**VLMSettings().operator_options(), **options}
-        rule = GeometryRule(options.pop("geometry"), options.pop("geometry_tolerance"))
+        rule = GeometryRule(options.pop("geometry"), options.pop("geometry_tolerance"),
+                            options.pop("time_domain_tolerance"))
         induced_drag = options.pop("induced_drag")
         if induced_drag not in ("near_field", "trefftz"):
             raise InputError("aero.vlm.induced_drag", f"must be 'near_field' or 'trefftz', got {induced_drag!r}")

@@ -6,8 +6,8 @@ state. `LatticeTracker.after_step` checks, at the end of every time step, the la
 panel-corner displacement of the member's current shape from the shape the operator was built on
 (the span stations' leading and trailing edges, mean chords, less their mean displacement, within
 the mirror plane if there is one: a translated lattice has the same operator; a few Exudyn node
-outputs and one vectorised norm). When it exceeds the tolerance (the rule's geometry_tolerance,
-or the operator's `time_domain_tolerance` when set) the operator is rebuilt on the current shape
+outputs and one vectorised norm). When it exceeds the tolerance ([aero.vlm] time_domain_tolerance,
+or the operator's `time_domain_tolerance` attribute when set) the operator is rebuilt on the current shape
 and the integration goes on with it:
 
 * the wake keeps its discretisation: the rebuilt lattice sheds into wake rings at the same
@@ -111,12 +111,12 @@ class ProjectedProvider:
 
 class LatticeTracker:
     """Follows the deformed wing with the operator of `coupling` during time runs (module
-    docstring). tolerance: mean chords (default: the operator's geometry_tolerance)."""
+    docstring). tolerance: mean chords (default: the operator's time_domain_tolerance)."""
 
     def __init__(self, coupling, tolerance=None):
         self.coupling = coupling
         self.operator = coupling.operator
-        self.tolerance = float(self.operator.rule.tolerance if tolerance is None else tolerance)
+        self.tolerance = float(self.operator.rule.time_tolerance if tolerance is None else tolerance)
         self.initial = dict(coupling.aero_geometry)
         self.reduction = coupling.state_reduction
         self.events = []
@@ -288,7 +288,7 @@ def track_lattice(coupling):
     """A LatticeTracker for `coupling` registered as a time-step hook of its model, or None when
     its operator does not follow the deformed geometry. The tolerance is the operator's
     `time_domain_tolerance` when set (mean chords; a very large value keeps the static state's
-    operator throughout), else its geometry_tolerance."""
+    operator throughout), else the rule's time_domain_tolerance."""
     if not LatticeTracker.applies(coupling):
         return None
     tracker = LatticeTracker(coupling, getattr(coupling.operator, "time_domain_tolerance", None))

@@ -54,6 +54,8 @@ VLM = Table("Vortex-lattice settings (continuous-time state space with wake stat
           "perturbation); 'reference': the undeformed lattice throughout", choices=("deformed", "reference")),
     Field("geometry_tolerance", "number", 0.01, "chords", "the lattice is rebuilt when a panel corner moved "
           "by more than this (mean chords) from the shape it was built on", gt=0),
+    Field("time_domain_tolerance", "number", 0.02, "chords", "the same during time runs, checked after each step "
+          "(less the lattice's common translation; the wake states carry across a rebuild)", gt=0),
 ))
 
 SECTION_POLAR = Table("Viscous section lift (a 2-D polar) for the aerodynamic models 'strip_polar' and "

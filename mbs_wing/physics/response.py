@@ -10,6 +10,7 @@ from scipy.optimize import curve_fit
 from .aeroelastic import static_aeroelastic, linearise_coupled
 from .dynamic import simulate, DynamicSettings
 from .lattice_tracking import time_domain_geometry
+from .static import ROUNDOFF_FACTOR, residual_roundoff_floor
 from ..errors import InputError
 
 
@@ -358,8 +359,12 @@ def _respond(coupling, state, system, inputs: ResponseInputs, outputs, t_end, st
         # Jacobian costs one ODE1 rhs call per state: keep it across steps and factorise sparse
         # (measured on the Patil gust: strip -20 %, VLM -17 % CPU time; results within 2e-4)
         many_states = coupling.ss.n_states > KEEP_JACOBIAN_ABOVE_STATES
+        # the absolute tolerance stays above the beam residual's round-off floor (as in the static
+        # solves): a stiff beam far from the origin (full span, EA 1e13 N at 8 m) has a floor of
+        # 1.8e-2 N, above 1e-6 of the aerodynamic scale (2.4e-3 N), and Newton stalled at its first step
+        absolute_tolerance = max(1e-6 * scale, ROUNDOFF_FACTOR * residual_roundoff_floor(model))
         settings = DynamicSettings(t_end=t_end, step_size=step_size, spectral_radius=1.0, initial_accelerations=False,
-                                   relative_tolerance=relative_tolerance, absolute_tolerance=1e-6 * scale,
+                                   relative_tolerance=relative_tolerance, absolute_tolerance=absolute_tolerance,
                                    max_iterations=50, jacobian_every_step=not many_states,
                                    linear_solver="sparse" if many_states else "dense")
         model.set_state(state)

@@ -283,6 +283,37 @@ def test_aileron_step_roll_rate_matches_the_strip_theory_roll_damping():
     assert set(r.B_u) == {"aileron"}
 
 
+def test_nonlinear_aileron_step_roll_rate_matches_the_strip_theory_roll_damping():
+    """The same aileron step (+1 deg) of the free full-span wing integrated nonlinearly (Exudyn,
+    supports released) beside the linear run: the steady roll rate (mean over t >= 0.45 s, 6.4
+    roll time constants) of both equals the strip-theory closed form p = -L_delta delta / L_p of
+    the previous test. The wing is stiff (GJ, EI 1e8 N m^2: tip twist under the aileron moment
+    ~1e-6 rad), so the closed form is that of the rigid wing. Measured: nonlinear -0.20 %, linear
+    -0.19 % (the adverse-yaw coupling); tolerance 1 % (the acceptance: 2 %). The first step used to
+    stall: Newton's absolute tolerance (1e-6 of the aerodynamic scale, 2.4e-3 N) lay below the
+    beam residual's round-off floor (EA 1e13 N, nodes 8 m from the origin: 1.8e-2 N)."""
+    import exudyn as exu
+    from dataclasses import replace
+    from mbs_wing.physics.inputs import InputSchedule
+    from mbs_wing.physics.response import ResponseInputs, flight_response
+    case = _free_full_span_wing()
+    flight = case.flight_spec()
+    ff = case.free_flight(flight.conditions[0])
+    trim = ff.trim(flight.trim)
+    body = ff.model.body_node
+    roll_rate = {"roll_rate": lambda model: float(model.mbs.GetNodeOutput(body, exu.OutputVariableType.AngularVelocity)[0])}
+    delta, V = np.radians(1.0), 40.0
+    settings = replace(flight.trim, initial={**flight.trim.initial, **trim.values()})
+    r = flight_response(ff, settings, ResponseInputs(controls={"aileron": InputSchedule("step", delta, 0.0, 1.0)}),
+                        t_end=0.6, step_size=0.004, outputs=roll_rate)
+    y = np.arange(16) + 0.5 - HALF_SPAN
+    sides = np.where(y >= 5.0, 1.0, 0.0) - np.where(y <= -5.0, 1.0, 0.0)
+    p_closed = V * TAU * delta * np.sum(sides * y) / np.sum(y ** 2)
+    assert r.t_nonlinear[-1] == pytest.approx(0.6)
+    for t, p in ((r.t_nonlinear, r.nonlinear["roll_rate"]), (r.t_linear, r.linear["roll_rate"])):
+        assert np.mean(p[t >= 0.45]) == pytest.approx(p_closed, rel=1e-2)
+
+
 def test_vlm_antisymmetric_aileron_is_two_lattice_control_surfaces_with_opposite_deflections():
     """The nonlinear steady VLM of the full-span wing with the aileron +2 deg at zero incidence: its
     lift is antisymmetric about mid-span (the lattice is symmetric, the two surfaces deflect

@@ -314,6 +314,73 @@ def test_nonlinear_aileron_step_roll_rate_matches_the_strip_theory_roll_damping(
         assert np.mean(p[t >= 0.45]) == pytest.approx(p_closed, rel=1e-2)
 
 
+DIHEDRAL = np.radians(10.0)
+
+
+def _roll_only_dihedral_wing():
+    """The stiff full-span wing bent into a V (10 deg dihedral both sides, apex at the origin,
+    the body node there) whose only free rigid-body motion is roll: body mass and pitch / yaw
+    inertia 1e5 (kg, kg m^2), gravity 1e-3 m/s^2 (the trim a small lift), roll inertia the
+    wing's own plus 5 kg m^2."""
+    d = full_span_wing({"elevator": {"member": "wing", "s_range": [6.0, 10.0], "kind": "elevator", "cm_per_rad": -1.0}})
+    d["sections"]["w"].update(GJ=1e8, EI_flat=1e8, EI_chord=1e10, mass_per_length=10.0, inertia_x=0.2,
+                              inertia_flat=0.05, inertia_chord=0.15)
+    c, s = np.cos(DIHEDRAL), np.sin(DIHEDRAL)
+    d["members"]["wing"]["start_G"] = [0.0, -HALF_SPAN * c, HALF_SPAN * s]
+    d["members"]["wing"]["segments"] = [
+        {"type": "straight", "length": HALF_SPAN, "direction_G": [0.0, c, -s], "elements": N_HALF, "section": "w"},
+        {"type": "straight", "length": HALF_SPAN, "direction_G": [0.0, c, s], "elements": N_HALF, "section": "w"}]
+    big = 1e5
+    d["root"] = {"type": "free_body", "member": "wing", "s": HALF_SPAN, "mass": big, "cg_G": [0.0, 0.0, 0.0],
+                 "inertia_G": [[5.0, 0, 0], [0, big, 0], [0, 0, big]]}
+    d["aero"].update(reference_axis_chord=0.25)
+    d["aero"]["strip"]["cm0"] = 0.01
+    d["flight"] = {"gravity": 1e-3, "conditions": [{"name": "cruise", "speed": 40.0, "density": 1.2}],
+                   "propulsors": [{"member": "wing", "s": HALF_SPAN}],
+                   "trim": {"variables": ["alpha", "thrust", "elevator"], "thrust": 1.0}}
+    return validate_case(d)
+
+
+def test_lateral_gust_rolls_a_dihedral_wing_at_the_strip_theory_roll_rate():
+    """A lateral 1-cos gust (+y_G, U 0.5 m/s, H 100 m: 5 s long against a roll time constant of
+    0.07 s) on the roll-only V wing: the side velocity v gives strip i the incidence -/+ v sin(G)
+    / V on the right / left panel (its normal (0, -/+ sin G, cos G)), the roll rate p the
+    incidence p d_i / V (d_i its distance from the apex along the panel), so the quasi-steady roll
+    rate is p = -v sin(G) sum(d_i) / sum(d_i^2) (about +x_G), its peak at v = U. The closed form
+    neglects the roll lag (at most (omega tau)^2 / 4 = 0.2 % at the peak). Measured: nonlinear
+    +0.016 %, linear +0.010 %; tolerance 0.5 %."""
+    import exudyn as exu
+    from dataclasses import replace
+    from aero.gust import OneMinusCosineGust
+    from mbs_wing.physics.response import ResponseInputs, flight_response
+    case = _roll_only_dihedral_wing()
+    flight = case.flight_spec()
+    ff = case.free_flight(flight.conditions[0])
+    trim = ff.trim(flight.trim)
+    body = ff.model.body_node
+    roll_rate = {"roll_rate": lambda model: float(model.mbs.GetNodeOutput(body, exu.OutputVariableType.AngularVelocity)[0])}
+    U, H = 0.5, 100.0
+    gust = OneMinusCosineGust(U, H, x_start=-0.25, direction=np.array([0.0, 1.0, 0.0]))
+    settings = replace(flight.trim, initial={**flight.trim.initial, **trim.values()})
+    r = flight_response(ff, settings, ResponseInputs(gust=gust), t_end=3.0, step_size=0.01, outputs=roll_rate)
+    distance = np.concatenate([np.arange(N_HALF)[::-1] + 0.5, np.arange(N_HALF) + 0.5])
+    p_peak = -U * np.sin(DIHEDRAL) * distance.sum() / (distance ** 2).sum()
+    assert p_peak < 0
+    assert r.t_nonlinear[-1] == pytest.approx(3.0)
+    for p in (r.nonlinear["roll_rate"], r.linear["roll_rate"]):
+        assert p[np.argmax(np.abs(p))] == pytest.approx(p_peak, rel=5e-3)
+
+
+def test_lateral_gust_on_a_half_model_is_refused():
+    d = raw(ROOT / "cases" / "flying_wing.toml")
+    gust = {"direction": "lateral", "gradient_length": 10.0, "amplitude": 1.0}
+    d["analyses"]["side"] = {"type": "flight_response", "condition": d["flight"]["conditions"][0]["name"], "gust": gust}
+    error = _error(d)
+    assert error.field == "analyses.side.gust.direction" and "root.symmetric_half" in str(error)
+    d["analyses"]["side"]["full_span"] = True      # the full-span aircraft mirrored from the half model
+    validate_case(d)
+
+
 def test_vlm_antisymmetric_aileron_is_two_lattice_control_surfaces_with_opposite_deflections():
     """The nonlinear steady VLM of the full-span wing with the aileron +2 deg at zero incidence: its
     lift is antisymmetric about mid-span (the lattice is symmetric, the two surfaces deflect

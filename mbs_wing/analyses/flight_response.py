@@ -45,7 +45,8 @@ THRUST = _schedule_table("Thrust per propulsor (scaled by each propulsor's share
 SCHEMA = Table("Nonlinear time response of the free-flying aircraft from trim (rigid-body, flexible and aerodynamic "
                "states integrated by Exudyn) to a gust, a control-surface and / or a thrust history, and the response "
                "of the free-free system linearised about the same trim state (trapezoidal rule). A vertical gust acts "
-               "along the earth vertical at the trim attitude and is convected with the flow.", (
+               "along the earth vertical at the trim attitude, a lateral gust along +y_G (full-span models only); both are "
+               "convected with the flow.", (
     Field("models", "strings", ["strip"], description="aerodynamic models: 'strip' and / or 'vlm' (the VLM trim "
           "starts from the strip trim of the condition)", choices=("strip", "vlm"), unique=True),
     Field("condition", "string", REQUIRED, description="name of the [[flight.conditions]] entry flown"),
@@ -222,6 +223,11 @@ def check(case, name, settings):
         raise InputError(where, "needs an input: a [gust], [control], [controls.<name>] or [thrust] table")
     if settings["gust"] is not None:
         check_gust(settings["gust"], f"{where}.gust")
+        half = "root.symmetric_half" if case.data["root"].get("symmetric_half") else \
+            "aero.mirror_plane 'xz'" if case.data["aero"]["mirror_plane"] == "xz" else None
+        if settings["gust"]["direction"] == "lateral" and half:
+            raise InputError(f"{where}.gust.direction", f"a lateral gust is antisymmetric: a half model ({half}) "
+                             f"cannot fly it; give the analysis full_span = true or a full-span case")
     if settings["control"] is not None and "flap" in settings["controls"]:
         raise InputError(f"{where}.control", "the history of the control 'flap' is also in controls.flap: give it once")
     known = [c.name for c in case.control_surfaces()]

@@ -45,8 +45,8 @@ THRUST = _schedule_table("Thrust per propulsor (scaled by each propulsor's share
 SCHEMA = Table("Nonlinear time response of the free-flying aircraft from trim (rigid-body, flexible and aerodynamic "
                "states integrated by Exudyn) to a gust, a control-surface and / or a thrust history, and the response "
                "of the free-free system linearised about the same trim state (trapezoidal rule). A vertical gust acts "
-               "along the earth vertical at the trim attitude, a lateral gust along +y_G (full-span models only); both are "
-               "convected with the flow.", (
+               "along the earth vertical at the trim attitude, a lateral gust along +y_G (full-span models only); "
+               "both are convected with the flow.", (
     Field("models", "strings", ["strip"], description="aerodynamic models: 'strip' and / or 'vlm' (the VLM trim "
           "starts from the strip trim of the condition)", choices=("strip", "vlm"), unique=True),
     Field("condition", "string", REQUIRED, description="name of the [[flight.conditions]] entry flown"),

@@ -306,3 +306,44 @@ def test_full_span_flap_strips_are_the_half_models_mirrored():
     assert np.array_equal(full_gain, full_gain[::-1])
     assert np.array_equal(full_gain[half_gain.size:], half_gain)
     assert 0 < np.count_nonzero(half_gain) < half_gain.size and not half_gain[0]
+
+
+def test_yaw_moment_doublet_excites_the_dutch_roll_at_its_linear_frequency():
+    """A yaw-moment doublet (+-100 N m about z_G on the body node, each half a quarter of the
+    Dutch roll period) on the full-span Helios (strip), integrated by the trapezoidal rule on the
+    linear free-free system about trim: the body's side velocity after the doublet (from 40 s
+    after it, the roll and spiral decayed) is a damped sinusoid whose fitted frequency and decay
+    rate (response.fit_damped_sinusoid: Prony start, least squares) equal the eigenvalue labelled
+    dutch_roll by the lateral-mode identification. The aircraft has no fin (no rudder to move): the
+    moment stands for one. Measured: frequency 3e-5, decay rate 1e-4; tolerance 1e-3 (the
+    acceptance: a few %). The Dutch roll of this aircraft is a slow (32 s) sideslip oscillation."""
+    import exudyn as exu
+    import exudyn.itemInterface as eii
+    from mbs_wing.physics.response import fit_damped_sinusoid, input_vector, output_jacobian, trapezoidal_descriptor
+    full = load_case(CASES / "flying_wing.toml").for_analysis({"full_span": True})
+    flight = full.flight_spec()
+    ff = full.free_flight(flight.conditions[0])
+    mbs, body = ff.model.mbs, ff.model.body_node
+    load = mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=body)),
+                                            loadVector=[0.0, 0.0, 0.0]))
+    ff.model.assemble()
+    ff.trim(flight.trim)
+    ff.coupling.enable_unsteady()
+    state = ff.model.state()
+    system = ff.linearise(state)
+    ff.flight_modes(system)
+    lam = ff.lateral_modes["dutch_roll"].eigenvalue
+    b = input_vector(ff.coupling, system, state, lambda v: mbs.SetLoadParameter(load, "loadVector", [0.0, 0.0, v]), 10.0)
+    side = {"side_velocity": lambda model: float(model.mbs.GetNodeOutput(body, exu.OutputVariableType.Velocity)[1])}
+    _, J_q, J_v = output_jacobian(ff.model, side, system.structure.free, state, T=system.structure.T)
+    half = np.pi / lam.imag / 2          # each half of the doublet
+    t = np.arange(0.0, 200.0 + 1e-9, 0.1)
+    moment = 100.0 * (np.where(t < half, 1.0, 0.0) - np.where((t >= half) & (t < 2 * half), 1.0, 0.0))
+    z = trapezoidal_descriptor(system.A, system.E, np.outer(moment, b), t)
+    n = system.n_q
+    v = (z[:, :n] @ J_q.T + z[:, n:2 * n] @ J_v.T)[:, 0]
+    after = t >= 2 * half + 40.0
+    fit = fit_damped_sinusoid(t[after], v[after])
+    assert fit.amplitude > 1e-2                       # m/s: the doublet excites it
+    assert fit.omega == pytest.approx(lam.imag, rel=1e-3)
+    assert fit.sigma == pytest.approx(lam.real, rel=1e-3)

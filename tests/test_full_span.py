@@ -360,28 +360,29 @@ def test_nonlinear_yaw_moment_doublet_excites_the_dutch_roll_at_its_linear_frequ
     from mbs_wing.physics.response import ResponseInputs, fit_damped_sinusoid, flight_response
     full = load_case(CASES / "flying_wing.toml").for_analysis({"full_span": True})
     flight = full.flight_spec()
+    linear = full.free_flight(flight.conditions[0])          # the eigenvalue, on a model of its own
+    linear.trim(flight.trim)
+    linear.coupling.enable_unsteady()
+    linear.flight_modes(linear.linearise(linear.model.state()))
+    lam = linear.lateral_modes["dutch_roll"].eigenvalue
+    half = np.pi / lam.imag / 2
     ff = full.free_flight(flight.conditions[0])
     mbs, body = ff.model.mbs, ff.model.body_node
-    half = [1.0]
 
     def yaw_moment(mbs_, t, load):
         if ff.model.in_static_solve:
             return [0.0, 0.0, 0.0]
-        return [0.0, 0.0, 100.0 if t < half[0] else -100.0 if t < 2 * half[0] else 0.0]
+        return [0.0, 0.0, 100.0 if t < half else -100.0 if t < 2 * half else 0.0]
     mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=body)),
                                      loadVector=[0.0, 0.0, 0.0], loadVectorUserFunction=yaw_moment))
     ff.model.assemble()
     trim = ff.trim(flight.trim)
-    ff.coupling.enable_unsteady()
-    ff.flight_modes(ff.linearise(ff.model.state()))
-    lam = ff.lateral_modes["dutch_roll"].eigenvalue
-    half[0] = np.pi / lam.imag / 2
     side = {"side_velocity": lambda model: float(model.mbs.GetNodeOutput(body, exu.OutputVariableType.Velocity)[1])}
     settings = replace(flight.trim, initial={**flight.trim.initial, **trim.values()})
     r = flight_response(ff, settings, ResponseInputs(), t_end=120.0, step_size=0.05, outputs=side)
     t, v = r.t_nonlinear, r.nonlinear["side_velocity"]
     assert t[-1] == pytest.approx(120.0)
-    after = t >= 2 * half[0] + 40.0
+    after = t >= 2 * half + 40.0
     fit = fit_damped_sinusoid(t[after], v[after])
     assert fit.amplitude > 1e-2
     assert fit.omega == pytest.approx(lam.imag, rel=1e-3)

@@ -403,7 +403,7 @@ class Case:
         """Joined members ([members.<name>] attach): the member attached to exists and is not the
         member itself, no cycles, the [root] member is not attached too, 'body' needs a free body,
         s lies on a node of the member attached to and that node coincides with this member's
-        start_G, `rigid` needs `attach`, the [aero] member has no attached (dependent) nodes."""
+        start_G, `rigid` needs `attach`."""
         d = self.data
         members = d["members"]
         parents = {}
@@ -436,11 +436,6 @@ class Case:
                 continue
             to = m["attach"]["to"]
             attachment_node(axes[to], axes[name], m["attach"]["s"], to, f"members.{name}")
-        aero = d.get("aero")
-        if aero and members[aero["member"]]["attach"] is not None:
-            raise InputError("aero.member", f"member {aero['member']!r} is attached to another part of the structure; "
-                             "the aerodynamics is linearised on a member with independent nodes: put [aero] on the "
-                             f"[root] member ({d['root']['member']!r})")
 
     def vlm_panels(self, elements=None, n_chordwise=None, wake_length_chords=None):
         """(bound, wake, spanwise, chordwise wake) panel counts of the VLM of the aero member at

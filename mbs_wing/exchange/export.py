@@ -124,7 +124,7 @@ def aero_data(coupling, system, basis, state):
         # the deformed lattice's steady-circulation and force-direction terms (zero otherwise)
         K_s, D_s, D0 = basis.matrix(system.K_steady), basis.matrix(system.D_steady), np.zeros((2 * N, 2 * N))
     else:
-        K_s, D_s = steady_load_derivatives(coupling, system.structure.free, state)
+        K_s, D_s = steady_load_derivatives(coupling, system.structure.coordinates, state)
         K_s, D_s, D0 = basis.matrix(K_s), basis.matrix(D_s), np.asarray(coupling.D_ss, dtype=float)
     na = ss.n_states
     panels = panel_data(getattr(coupling.operator, "lattice", None))

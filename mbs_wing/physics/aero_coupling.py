@@ -53,7 +53,8 @@ MODES = ("steady", "frozen", "off", "unsteady")
 class AeroCoupling:
     """Aerodynamic loads on one member of a BeamModel.
 
-    model: BeamModel (built). member: member name. flow: FlowCondition. operator: callable
+    model: BeamModel (built). member: member name, or several (lifting surfaces: their strips in
+    that order; aero_models.stacked_operator for strip theory). flow: FlowCondition. operator: callable
     (flow) -> aero StateSpace (u = [w_ref, w_slope], y = [F_n, M_p]) for the member's strips (the
     strips are its elements, root to tip). chord: (N,) chord of each strip, m (or one number), used
     for section coefficients and reports; reference_length: the length scaling pitch in
@@ -73,10 +74,13 @@ class AeroCoupling:
     def __init__(self, model, member, flow: FlowCondition, operator: Callable, steady_model: Callable = None,
                  chord=1.0, reference_length=None):
         flow.validate()
-        self.geometry = StripGeometry(model, [member])
+        # several lifting members (surfaces): their strips in this order, the operator over all of
+        # them; the first is the main one (its tip and axis are the wing's outputs)
+        self.members = (member,) if isinstance(member, str) else tuple(member)
+        self.geometry = StripGeometry(model, self.members)
         self.model = model
-        self.member = member
-        self.handle = model.members[member]
+        self.member = self.members[0]
+        self.handle = model.members[self.member]
         self.operator = operator
         self.operator_cache = OperatorCache(operator, self.geometry.n_strips)
         self.n_strips = self.geometry.n_strips
@@ -480,7 +484,7 @@ class AeroCoupling:
             self.torque_loads.append(mbs.AddLoad(eii.LoadTorqueVector(
                 markerNumber=marker, loadVector=[0.0, 0.0, 0.0],
                 loadVectorUserFunction=lambda mbs_, t, load, j=j: self._loads(t)[1][j])))
-        self.model.load_numbers[f"aero.{self.member}"] = self.force_loads + self.torque_loads
+        self.model.load_numbers["aero." + "+".join(self.members)] = self.force_loads + self.torque_loads
 
     def _frozen_load(self, j, kind):
         """Load of strip j held at y_frozen = [F_n, M_p (, F_c)], rotating with its section: force

@@ -167,22 +167,36 @@ def check_member(model, member):
         raise InputError("aero.member", f"unknown member {member!r}; members are {sorted(model.members)}")
 
 
+def perturbation_directions(free, n_ode2):
+    """(n_ode2, n) perturbation directions of the coordinates a Jacobian is taken in: `free` is
+    either indices into the ODE2 vector (unit directions) or a matrix (n_ode2, n) of directions,
+    such as LinearStructure.T (q = T q_free: a joined node moves with its master), so that the
+    Jacobian columns are derivatives with respect to the reduced coordinates."""
+    free = np.asarray(free)
+    if free.ndim == 2:
+        return free
+    directions = np.zeros((n_ode2, free.size))
+    directions[free, np.arange(free.size)] = 1.0
+    return directions
+
+
 def coordinate_derivative(model, free, q0, n_rows, evaluate, h, coordinates=None):
-    """d evaluate()/dq (n_rows, n_free) at coordinates q0 by central differences in the coordinates
-    `free` (those outside the set `coordinates`, when given, get zero columns), the model's current
-    coordinates set to each perturbed shape while evaluate() runs and restored to q0 after."""
+    """d evaluate()/dq (n_rows, n_free) at coordinates q0 by central differences along the
+    coordinates `free` (perturbation_directions; those not moving any of the set `coordinates`,
+    when given, get zero columns), the model's current coordinates set to each perturbed shape
+    while evaluate() runs and restored to q0 after."""
     sd = model.mbs.systemData
     q0 = np.array(q0, dtype=float)
-    out = np.zeros((n_rows, free.size))
+    directions = perturbation_directions(free, q0.size)
+    out = np.zeros((n_rows, directions.shape[1]))
+    watched = None if coordinates is None else np.array(sorted(coordinates), dtype=int)
     try:
-        for k, i in enumerate(free):
-            if coordinates is not None and int(i) not in coordinates:
+        for k in range(directions.shape[1]):
+            if watched is not None and not np.any(directions[watched, k]):
                 continue
             values = []
             for sign in (1.0, -1.0):
-                q = q0.copy()
-                q[i] += sign * h
-                sd.SetODE2Coordinates(q, CFG.Current)
+                sd.SetODE2Coordinates(q0 + sign * h * directions[:, k], CFG.Current)
                 values.append(evaluate())
             out[:, k] = (values[0] - values[1]) / (2 * h)
     finally:
@@ -254,7 +268,8 @@ class StripGeometry:
 
     def input_jacobians(self, free, q0, flow, h=1e-7):
         """T_q (2N, n) and T_v (2N, n) of the strip inputs in `flow` with respect to the coordinates
-        `free` (indices into the ODE2 vector) and the inputs u0 (2N,), at coordinates q0 at rest, by
+        `free` (indices into the ODE2 vector or directions: perturbation_directions) and the inputs
+        u0 (2N,), at coordinates q0 at rest, by
         central differences in q, exact in q_t.
 
         Without gust, u is linear in the air speed for a given state: the result is cached per
@@ -265,7 +280,8 @@ class StripGeometry:
         N = self.n_strips
         key = None
         if flow.gust is None:
-            key = (q0.tobytes(), np.asarray(flow.direction_G, dtype=float).tobytes(), free.tobytes())
+            key = (q0.tobytes(), np.asarray(flow.direction_G, dtype=float).tobytes(), np.asarray(free).tobytes(),
+                   np.asarray(free).shape)
             if key in self._jacobian_cache:
                 T_q1, T_v, u1 = self._jacobian_cache[key]
                 V = flow.speed
@@ -274,8 +290,9 @@ class StripGeometry:
                 u0[:N] *= V
                 return T_q, T_v, u0
         v0 = np.zeros_like(q0)
-        T_q = np.zeros((2 * N, free.size))
-        T_v = np.zeros((2 * N, free.size))
+        directions = perturbation_directions(free, q0.size)
+        T_q = np.zeros((2 * N, directions.shape[1]))
+        T_v = np.zeros((2 * N, directions.shape[1]))
 
         def inputs():
             return strip_inputs(self.frames(), flow)
@@ -283,18 +300,15 @@ class StripGeometry:
             sd.SetODE2Coordinates_t(v0, CUR)
             sd.SetODE2Coordinates(q0, CUR)
             u0 = inputs()
-            for k, i in enumerate(free):
-                dq = np.zeros_like(q0)
-                dq[i] = h
+            for k in range(directions.shape[1]):
+                dq = h * directions[:, k]
                 sd.SetODE2Coordinates(q0 + dq, CUR)
                 up = inputs()
                 sd.SetODE2Coordinates(q0 - dq, CUR)
                 um = inputs()
                 T_q[:, k] = (up - um) / (2 * h)
                 sd.SetODE2Coordinates(q0, CUR)
-                dv = np.zeros_like(q0)
-                dv[i] = 1.0
-                sd.SetODE2Coordinates_t(dv, CUR)
+                sd.SetODE2Coordinates_t(directions[:, k], CUR)
                 T_v[:, k] = inputs() - u0
                 sd.SetODE2Coordinates_t(v0, CUR)
         finally:
@@ -313,13 +327,12 @@ class StripGeometry:
         sd = self.model.mbs.systemData
         q0 = np.array(q0, dtype=float)
         v0 = np.zeros_like(q0)
-        T_c = np.zeros((self.n_strips, free.size))
+        directions = perturbation_directions(free, q0.size)
+        T_c = np.zeros((self.n_strips, directions.shape[1]))
         try:
             sd.SetODE2Coordinates(q0, CFG.Current)
-            for k, i in enumerate(free):
-                dv = np.zeros_like(q0)
-                dv[i] = 1.0
-                sd.SetODE2Coordinates_t(dv, CFG.Current)
+            for k in range(directions.shape[1]):
+                sd.SetODE2Coordinates_t(directions[:, k], CFG.Current)
                 f = self.frames()
                 T_c[:, k] = np.einsum("ij,ij->i", f.v_G, f.chord_G) if direction_G is None else f.v_G @ direction_G
         finally:

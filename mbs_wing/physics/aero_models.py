@@ -1,9 +1,10 @@
 """Aerodynamic operators for a beam member, from the `aero` package: the member's nodes are the
 span stations (its elements the strips), with the section frames of the model's initial state
 (the static solution once solved, so operators built after it follow the deformed wing)."""
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
+import scipy.linalg as sl
 import exudyn as exu
 
 from aero.interface import SectionFrames, strip_operator, vlm_operator, WakeSettings
@@ -97,6 +98,33 @@ def make_operator(model, member, kind, chord, ref_fraction, **options):
         operator.induced_drag = induced_drag
         return operator
     raise InputError("aero.model", f"must be 'strip' or 'vlm', got {kind!r}")
+
+
+def stacked_operator(providers, n_strips):
+    """Provider flow -> StateSpace of several lifting surfaces' strip operators side by side (each
+    a provider of make_operator for its member's n_strips[k] strips, in the coupling's member
+    order): block-diagonal, with the inputs u = [w_ref, w_slope] and outputs y = [F_n, M_p] of all
+    strips ordered as one coupling's (all w_ref first). No surface induces a flow on another (strip
+    theory's own assumption: no downwash between the surfaces)."""
+    n_strips = [int(n) for n in n_strips]
+    N = sum(n_strips)
+    starts = np.cumsum([0] + n_strips[:-1])
+    # position in the coupling's [w_ref, w_slope] of each surface's own [w_ref, w_slope]
+    order = np.concatenate([np.concatenate([a + np.arange(n), N + a + np.arange(n)]) for a, n in zip(starts, n_strips)])
+
+    def provider(flow):
+        parts = [p(flow) for p in providers]
+        A = sl.block_diag(*[ss.A for ss in parts])
+        n_x = A.shape[0]
+        B, C = np.zeros((n_x, 2 * N)), np.zeros((2 * N, n_x))
+        D, E = np.zeros((2 * N, 2 * N)), np.zeros((2 * N, 2 * N))
+        B[:, order] = sl.block_diag(*[ss.B for ss in parts]).reshape(n_x, 2 * N)
+        C[order, :] = sl.block_diag(*[ss.C for ss in parts]).reshape(2 * N, n_x)
+        D[np.ix_(order, order)] = sl.block_diag(*[ss.D for ss in parts])
+        E[np.ix_(order, order)] = sl.block_diag(*[ss.E for ss in parts])
+        return replace(parts[0], A=A, B=B, C=C, D=D, E=E)
+
+    return provider
 
 
 def nonlinear_strip_model(provider, compressible_at=None):

@@ -25,7 +25,7 @@ import exudyn as exu
 from .linear import linearise_structure, LinearStructure, initialised_solver
 from .static import solve_static, StaticSettings, StaticResult
 from .model import SystemState
-from .aero_geometry import LatticeFoldError, coordinate_derivative
+from .aero_geometry import LatticeFoldError, coordinate_derivative, perturbation_directions
 from ..errors import SolverError
 
 CFG = exu.ConfigurationType
@@ -220,13 +220,15 @@ def linearise_coupled(coupling, state=None, structure=None, flow=None, load_map=
     else:
         with coupling.aero_mode("frozen" if frozen else "off", y_frozen=y_frozen):
             lin = linearise_structure(model, include_loads=True)
-    T_q, T_v, _ = coupling.strip_input_jacobians(lin.free, state)
+    # the Jacobians in the reduced coordinates (through T when joints tie a lifting member's nodes)
+    coords = lin.coordinates
+    T_q, T_v, _ = coupling.strip_input_jacobians(coords, state)
     # the loads of the operator outputs y (with Kutta-Joukowski loads, their chordwise part too;
     # a nonlinear steady model's increments act along the normals)
     if load_map is not None and not frozen and not np.any(y0):
         G, T_c = load_map
     else:
-        G, T_c = coupling.generalised_load_map(lin.free, state, T_v, u0)
+        G, T_c = coupling.generalised_load_map(coords, state, T_v, u0)
     ss = coupling.ss
     n, na = lin.M.shape[0], ss.n_states
     # with enable_unsteady the acceleration part of E du/dt is already in the structure's mass
@@ -234,19 +236,19 @@ def linearise_coupled(coupling, state=None, structure=None, flow=None, load_map=
     if coupling.steady_model is None:
         K_qs, D_qs = np.zeros((n, n)), np.zeros((n, n))
         if frozen:
-            K_qs = -G @ steady_geometry_derivative(coupling, lin.free, state, u0)
+            K_qs = -G @ steady_geometry_derivative(coupling, coords, state, u0)
         if kutta_joukowski and frozen:
-            K_kj, D_kj = _kutta_joukowski_direction_derivatives(coupling, lin.free, state, T_q, T_v, T_c, u0, y0)
+            K_kj, D_kj = _kutta_joukowski_direction_derivatives(coupling, coords, state, T_q, T_v, T_c, u0, y0)
             K_qs, D_qs = K_qs + K_kj, D_qs + D_kj
         if coupling.trefftz_drag_loads and frozen:
-            K_qs = K_qs + _induced_drag_geometry_stiffness(coupling, lin.free, state, y0)
+            K_qs = K_qs + _induced_drag_geometry_stiffness(coupling, coords, state, y0)
         D_eff = lin.D + D_qs - G @ (ss.D @ T_v + ss.E @ T_q)
         K_eff = lin.K + K_qs - G @ ss.D @ T_q
     else:
         # nonlinear steady loads: their stiffness and damping by central differences of the
         # full RHS (aero on minus aero off, so the structural round-off cancels); the linear
         # operator adds only its unsteady increment over the steady gain
-        K_qs, D_qs = steady_load_derivatives(coupling, lin.free, state)
+        K_qs, D_qs = steady_load_derivatives(coupling, coords, state)
         dD = ss.D - coupling.D_ss
         D_eff = lin.D + D_qs - G @ (dD @ T_v + ss.E @ T_q)
         K_eff = lin.K + K_qs - G @ dD @ T_q
@@ -319,7 +321,7 @@ def steady_geometry_derivative(coupling, free, state, u0, h=1e-6):
     of operators rebuilt on the member's perturbed shape; zero (2N, n_free) for an operator that
     does not follow the deformed geometry (strip theory, the 'reference' rule)."""
     n2 = 2 * coupling.n_strips
-    out = np.zeros((n2, free.size))
+    out = np.zeros((n2, np.shape(free)[-1]))
     operator = coupling.operator
     if getattr(operator, "steady_gain_on", None) is None or operator.rule.geometry != "deformed":
         return out
@@ -328,19 +330,20 @@ def steady_geometry_derivative(coupling, free, state, u0, h=1e-6):
 
 
 def steady_load_derivatives(coupling, free, state, h_q=1e-6, h_v=1e-4):
-    """K_a = -d(f_aero)/dq and D_a = -d(f_aero)/dq_t (n_free x n_free) of the steady
+    """K_a = -d(f_aero)/dq and D_a = -d(f_aero)/dq_t (n_free x n_free, in the coordinates `free`:
+    indices or directions, perturbation_directions) of the steady
     aerodynamic generalised forces at `state` (SystemState, at rest), by central differences of
     Exudyn's RHS with the aerodynamics in its steady mode minus the same with it off."""
     sd = coupling.model.mbs.systemData
     q0 = np.array(state.q, dtype=float)
     v0 = np.zeros_like(q0)
-    n = free.size
+    directions = perturbation_directions(free, q0.size)
+    n = directions.shape[1]
     K, D = np.zeros((n, n)), np.zeros((n, n))
     try:
-        for k, i in enumerate(free):
+        for k in range(n):
             for step, (out, use_q) in ((h_q, (K, True)), (h_v, (D, False))):
-                e = np.zeros_like(q0)
-                e[i] = step
+                e = step * directions[:, k]
                 diff = 0.0
                 for m, sign in (("steady", 1.0), ("off", -1.0)):
                     with coupling.aero_mode(m):
@@ -349,7 +352,8 @@ def steady_load_derivatives(coupling, free, state, h_q=1e-6, h_v=1e-4):
                         else:
                             d = nonlinear_rhs(coupling, q0, v0 + e) - nonlinear_rhs(coupling, q0, v0 - e)
                     diff = diff + sign * d
-                out[:, k] = -diff[free] / (2 * step)
+                # generalised forces on the coordinates (T^T f with joints)
+                out[:, k] = -(directions.T @ diff) / (2 * step)
     finally:
         sd.SetODE2Coordinates(q0, CFG.Current)
         sd.SetODE2Coordinates_t(v0, CFG.Current)

@@ -26,6 +26,12 @@ class LinearStructure:
     n_ode2: int
     T: np.ndarray = None    # (n_ode2, n_free) with q = T q_free when joints tie coordinates, else None
 
+    @property
+    def coordinates(self):
+        """The free coordinates as Jacobians take them (aero_geometry.perturbation_directions):
+        the indices `free`, or T when joints tie coordinates (a joined node moves with its master)."""
+        return self.free if self.T is None else self.T
+
     def expand(self, x_free):
         """Full ODE2 vector(s) from free-coordinate vector(s) x_free (n_free,) or (n_free, k)."""
         x_free = np.asarray(x_free)

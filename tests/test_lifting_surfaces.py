@@ -1,0 +1,139 @@
+"""Aerodynamics on several members (lifting surfaces) and on joined (attached) members.
+
+Expected numbers come from outside the code under test: the same wing built as one member (no
+joints, no surfaces: the long-verified single-member path), and closed-form strip theory for a
+stiff wing with a separate tail plane."""
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from mbs_wing.physics.sections import Section
+from mbs_wing.physics.geometry import StraightSegment
+from mbs_wing.physics.model import ModelSpec, MemberSpec, AttachmentSpec, build_model
+from mbs_wing.physics.aero_coupling import AeroCoupling, FlowCondition
+from mbs_wing.physics.aeroelastic import static_aeroelastic, linearise_coupled
+from mbs_wing.physics.aero_models import make_operator, stacked_operator
+from mbs_wing.physics.static import StaticSettings
+from mbs_wing.physics.stability import sweep
+
+# Patil, Hodges & Cesnik 2001 wing: half span 16 m, chord 1 m, reference axis at 50 % chord
+PATIL = dict(GJ=1.0e4, EI_flat=2.0e4, EI_chord=4.0e6, mass_per_length=0.75, inertia_x=0.1)
+RHO = 0.0889
+
+
+def strip_coupling(model, members, chord, ref_fraction, flow, **options):
+    """AeroCoupling over `members` (one strip operator per member, stacked)."""
+    providers = [make_operator(model, m, "strip", chord, ref_fraction, **options) for m in members]
+    n_strips = [len(model.members[m].elements) for m in members]
+    operator = providers[0] if len(members) == 1 else stacked_operator(providers, n_strips)
+    return AeroCoupling(model, members if len(members) > 1 else members[0], flow, operator)
+
+
+def one_member_wing(n=8):
+    sec = Section.from_constants(**PATIL, name="wing")
+    return build_model(ModelSpec(members=[MemberSpec("wing", (0, 0, 0), [StraightSegment(16.0, (0, 1, 0), n, "wing")])],
+                                 sections={"wing": sec}, clamped=[("wing", 0.0)]))
+
+
+def two_member_wing(n=8):
+    """The same wing as an inner member (clamped) and an outer member attached to its tip."""
+    sec = Section.from_constants(**PATIL, name="wing")
+    inner = MemberSpec("inner", (0, 0, 0), [StraightSegment(8.0, (0, 1, 0), n // 2, "wing")])
+    outer = MemberSpec("outer", (0, 8.0, 0), [StraightSegment(8.0, (0, 1, 0), n // 2, "wing")],
+                       attach=AttachmentSpec("inner", 8.0))
+    return build_model(ModelSpec(members=[inner, outer], sections={"wing": sec}, clamped=[("inner", 0.0)]))
+
+
+def flow_at(speed, alpha_deg):
+    a = np.deg2rad(alpha_deg)
+    return FlowCondition(speed, RHO, direction_G=(np.cos(a), 0.0, np.sin(a)))
+
+
+def test_split_wing_static_solution_equals_the_one_member_wing():
+    """Strip theory (quasi-steady) at 2 deg, 25 m/s: the wing split into two joined members with
+    aerodynamics on both gives the one-member wing's static tip deflection and resultant load.
+    Measured: tip 1.5e-10 relative, load 3e-11; tolerance 1e-6 (the task's round-off line)."""
+    one = one_member_wing()
+    cp1 = strip_coupling(one, ["wing"], 1.0, 0.5, flow_at(25.0, 2.0), unsteady="quasi_steady")
+    static_aeroelastic(cp1, StaticSettings(n_steps=5, relative_tolerance=1e-10))
+    two = two_member_wing()
+    cp2 = strip_coupling(two, ["inner", "outer"], 1.0, 0.5, flow_at(25.0, 2.0), unsteady="quasi_steady")
+    static_aeroelastic(cp2, StaticSettings(n_steps=5, relative_tolerance=1e-10))
+    tip1, tip2 = one.tip_displacement("wing"), two.tip_displacement("outer")
+    assert tip1[2] > 0.5   # a nonlinear static state
+    np.testing.assert_allclose(tip2, tip1, rtol=0, atol=1e-6 * np.linalg.norm(tip1))
+    F1, M1 = cp1.total_load_G()
+    F2, M2 = cp2.total_load_G()
+    np.testing.assert_allclose(F2, F1, rtol=0, atol=1e-6 * np.linalg.norm(F1))
+    np.testing.assert_allclose(M2, M1, rtol=0, atol=1e-6 * np.linalg.norm(M1))
+
+
+@pytest.mark.parametrize("unsteady", ["quasi_steady", "fit"])
+def test_split_wing_coupled_eigenvalues_equal_the_one_member_wing(unsteady):
+    """The coupled linear system about the deformed static state (2 deg, 28 m/s) of the split
+    wing (outer member's root node a joined, dependent node: its strip Jacobians chain through
+    q = T q_free) has the one-member wing's eigenvalues. Measured (the 10 lowest structural
+    ones): 2e-8 relative; tolerance 1e-6."""
+    def eigenvalues(model, members):
+        cp = strip_coupling(model, members, 1.0, 0.5, flow_at(28.0, 2.0), unsteady=unsteady)
+        state = static_aeroelastic(cp, StaticSettings(n_steps=5, relative_tolerance=1e-10)).state
+        system = linearise_coupled(cp, state)
+        import scipy.linalg as sl
+        lam = sl.eigvals(system.A, system.E)
+        lam = lam[np.isfinite(lam) & (np.abs(lam) < 200.0) & (np.abs(lam.imag) > 1e-3)]
+        return np.sort_complex(lam[lam.imag > 0])[:10]
+    lam1 = eigenvalues(one_member_wing(), ["wing"])
+    lam2 = eigenvalues(two_member_wing(), ["inner", "outer"])
+    assert lam1.size == lam2.size >= 4
+    np.testing.assert_allclose(lam2, lam1, rtol=1e-6)
+
+
+@pytest.mark.slow
+def test_split_wing_flutter_and_divergence_equal_the_one_member_wing():
+    """Flutter and divergence speeds (strip theory, Theodorsen-fitted lags, zero angle) of the
+    split wing equal the one-member wing's (same mesh). Tolerance 1e-6 relative (bisection
+    tolerance 1e-8)."""
+    results = []
+    for model, members in ((one_member_wing(), ["wing"]), (two_member_wing(), ["inner", "outer"])):
+        cp = strip_coupling(model, members, 1.0, 0.5, FlowCondition(20.0, RHO), unsteady="fit")
+        results.append(sweep(cp, np.arange(30.0, 39.5, 1.5), n_modes=5, tolerance=1e-8))
+    one, two = results
+    assert one.flutter is not None and one.divergence is not None
+    assert abs(two.flutter.speed - one.flutter.speed) <= 1e-6 * one.flutter.speed
+    assert abs(two.divergence.speed - one.divergence.speed) <= 1e-6 * one.divergence.speed
+
+
+def test_wing_and_tail_plane_total_lift_and_moment_against_closed_form_strip_theory():
+    """A stiff wing (clamped) and a rigid tail plane attached to ground 10 m aft, one coupling over
+    both (strip theory, quasi-steady, no downwash between the surfaces): total lift
+    L = q 2 pi alpha (c_w b_w + c_t b_t) and pitching moment about the origin (each strip's lift at
+    its quarter chord, the reference axis at 40 % chord: the lift's moment arm is its quarter-chord
+    x; the section moment about the reference axis is the lift times 0.15 c, nose up), small
+    angle, in the frame of the undeformed wing. Measured lift 3e-6, moment 4e-6 relative (the
+    wing's residual deformation at 1e3 x stiffness, small-angle terms cos(alpha)); tolerance
+    2e-4 (alpha = 0.5 deg: the normal-force vs lift projection cos(alpha) - 1 = 4e-5)."""
+    stiff = {k: (v * 1e3 if k in ("GJ", "EI_flat", "EI_chord") else v) for k, v in PATIL.items()}
+    sec = Section.from_constants(**stiff, name="s")
+    c_w, b_w, c_t, b_t, x_t = 1.0, 16.0, 0.6, 3.0, 10.0
+    wing = MemberSpec("wing", (0, 0, 0), [StraightSegment(b_w, (0, 1, 0), 8, "s")])
+    tail = MemberSpec("tail", (x_t, 0, 0), [StraightSegment(b_t, (0, 1, 0), 4, "s")],
+                      attach=AttachmentSpec("ground"), rigid=True)
+    model = build_model(ModelSpec(members=[wing, tail], sections={"s": sec}, clamped=[("wing", 0.0)]))
+    alpha = np.deg2rad(0.5)
+    V = 30.0
+    flow = FlowCondition(V, RHO, direction_G=(np.cos(alpha), 0.0, np.sin(alpha)))
+    providers = [make_operator(model, "wing", "strip", c_w, 0.4, unsteady="quasi_steady"),
+                 make_operator(model, "tail", "strip", c_t, 0.4, unsteady="quasi_steady")]
+    cp = AeroCoupling(model, ("wing", "tail"), flow, stacked_operator(providers, [8, 4]),
+                      chord=np.r_[np.full(8, c_w), np.full(4, c_t)])
+    static_aeroelastic(cp, StaticSettings(n_steps=2, relative_tolerance=1e-10))
+    F, M = cp.total_load_G()
+    q = 0.5 * RHO * V ** 2
+    L_w, L_t = q * 2 * np.pi * alpha * c_w * b_w, q * 2 * np.pi * alpha * c_t * b_t
+    # the reference axis (x = 0 wing, x = x_t tail) at 40 % chord: quarter chord 0.15 c ahead of it
+    # (-x); the lift (+z) there gives a moment about +y of -(x_qc) L
+    M_y = -((-0.15 * c_w) * L_w + (x_t - 0.15 * c_t) * L_t)
+    lift = F[2] * np.cos(alpha) - F[0] * np.sin(alpha)
+    assert abs(lift - (L_w + L_t)) <= 2e-4 * (L_w + L_t)
+    assert abs(M[1] - M_y) <= 2e-4 * abs(M_y)

@@ -26,7 +26,8 @@ from aero.vlm_unsteady import WakeSettings, wake_edges
 from .errors import InputError
 from .full_span import LEFT, MIRRORED, check_symmetric_half, full_span_data, mirrored_section
 from .physics.aero_coupling import AeroCoupling, FlowCondition
-from .physics.aero_models import (StripSettings, VLMSettings, make_operator, nonlinear_strip_model,
+from .physics.aero_models import (StripSettings, VLMSettings, make_operator, nonlinear_strip_model, stacked_operator,
+                                  downwash_mixing,
                                   nonlinear_vlm_model)
 from .physics.controls import ControlSurface, check_overlap, strip_gains
 from .physics.flight import FreeFlight, PointDrag, Propulsor, TrimSettings
@@ -42,6 +43,15 @@ from .schema.case_meta import LIMITS, check_file_name
 from .schema.flight import TRIM_FIELDS
 
 UNSTEADY_KINDS = ("fit", "jones", "peters", "quasi_steady")
+
+
+def _planform_tables(t, where):
+    """(chord, reference-axis) [[s, value], ...] tables of an [aero] or [aero.surfaces.<name>] table."""
+    chord = (_constant_table(t["chord"]) if t["chord_table"] is None
+             else _pair_table(t["chord_table"], f"{where}.chord_table", low=0.0))
+    ref = (_constant_table(t["reference_axis_chord"]) if t["reference_axis_table"] is None
+           else _pair_table(t["reference_axis_table"], f"{where}.reference_axis_table", low=-1e-12, high=1.0))
+    return chord, ref
 
 
 # ---------------------------------------------------------------------------------- specs
@@ -62,11 +72,29 @@ class AeroSpec:
     vlm: VLMSettings
     section_polar: Optional[SectionPolar] = None
 
+    surfaces: tuple = ()    # SurfaceSpec of the further lifting surfaces ([aero.surfaces.<name>])
+
     def distribution(self, s):
         """Chord (m) and reference-axis chord fraction at arc lengths s (n,) of the member."""
         s = np.asarray(s, dtype=float)
         return (np.interp(s, self.chord_table[:, 0], self.chord_table[:, 1]),
                 np.interp(s, self.reference_axis_table[:, 0], self.reference_axis_table[:, 1]))
+
+
+@dataclass
+class SurfaceSpec:
+    """A further lifting surface ([aero.surfaces.<name>]): name, member, chord and reference-axis
+    tables as AeroSpec's, strip: its StripSettings, downwash_gradient: d(epsilon)/d(alpha) of the
+    main surface's angle of attack at it."""
+
+    name: str
+    member: str
+    chord_table: np.ndarray
+    reference_axis_table: np.ndarray
+    strip: StripSettings
+    downwash_gradient: float = 0.0
+
+    distribution = AeroSpec.distribution
 
 
 @dataclass
@@ -681,15 +709,19 @@ class Case:
         aero = self.data.get("aero")
         if not aero:
             raise InputError(where, "this analysis needs an [aero] table")
-        chord = (_constant_table(aero["chord"]) if aero["chord_table"] is None
-                 else _pair_table(aero["chord_table"], "aero.chord_table", low=0.0))
-        ref = (_constant_table(aero["reference_axis_chord"]) if aero["reference_axis_table"] is None
-               else _pair_table(aero["reference_axis_table"], "aero.reference_axis_table", low=-1e-12, high=1.0))
+        chord, ref = _planform_tables(aero, "aero")
         mirror = aero["mirror_plane"] if aero["mirror_plane"] != "none" else None
+        strip = strip_settings(aero["strip"])
+        surfaces = []
+        for name, t in aero["surfaces"].items():
+            s_chord, s_ref = _planform_tables(t, f"aero.surfaces.{name}")
+            surfaces.append(SurfaceSpec(name, t["member"], s_chord, s_ref,
+                                        strip if t["strip"] is None else strip_settings(t["strip"]),
+                                        t["downwash_gradient"]))
         return AeroSpec(member=aero["member"], chord_table=chord, reference_axis_table=ref, density=aero["density"],
                         flow_direction=tuple(aero["flow_direction_G"]), mirror_plane=mirror,
-                        strip=strip_settings(aero["strip"]), vlm=VLMSettings(**aero["vlm"]),
-                        section_polar=section_polar(aero["section_polar"]))
+                        strip=strip, vlm=VLMSettings(**aero["vlm"]),
+                        section_polar=section_polar(aero["section_polar"]), surfaces=tuple(surfaces))
 
     def coupling(self, kind, elements=None, root_angle_deg=0.0, speed=None, vlm_overrides=None, where="aero"):
         """AeroCoupling of the case's clamped/prescribed model (refined to `elements` of the aero
@@ -702,8 +734,14 @@ class Case:
         if root_angle_deg:
             spec.members = [replace(m, segments=[replace(s, twist_deg=tuple(np.asarray(s.twist_deg) + root_angle_deg))
                                                  for s in m.segments]) for m in spec.members]
+        if aero.surfaces and (kind != "strip" or polar):
+            raise InputError("aero.surfaces", f"further lifting surfaces need strip theory (model 'strip'), got "
+                             f"{kind + ('_polar' if polar else '')!r}: the VLM lattice and the section polar hold the "
+                             "[aero] member only")
         model = build_model(spec)
         chord, ref = aero.distribution(model.members[aero.member].axis.s)
+        if kind == "strip" and aero.surfaces:
+            return self._surfaces_coupling(model, aero, chord, ref, speed)
         if kind == "strip":
             if aero.strip.compressibility != "none":
                 raise InputError("aero.strip.compressibility", "compressibility needs a Mach number: it applies to "
@@ -720,6 +758,29 @@ class Case:
         if polar:
             coupling.section_polar = aero.section_polar
         return coupling
+
+    def _surfaces_coupling(self, model, aero, chord, ref, speed):
+        """AeroCoupling over the [aero] member and the further surfaces (strip theory): one strip
+        operator per surface, side by side (aero_models.stacked_operator), with each surface's
+        quasi-steady downwash from the [aero] member's angle of attack."""
+        surfaces = [(aero.member, chord, ref, aero.strip, 0.0, "aero.strip")]
+        for sf in aero.surfaces:
+            s_chord, s_ref = sf.distribution(model.members[sf.member].axis.s)
+            surfaces.append((sf.member, s_chord, s_ref, sf.strip, sf.downwash_gradient, f"aero.surfaces.{sf.name}.strip"))
+        providers, strip_chords, n_strips = [], [], []
+        for member, c, r, strip, _, where in surfaces:
+            if strip.compressibility != "none":
+                raise InputError(f"{where}.compressibility", "compressibility needs a Mach number: it applies to "
+                                 "free-flight conditions only; set it to 'none' here")
+            with aero_input("strip"):
+                providers.append(make_operator(model, member, "strip", c, r, **strip.operator_options()))
+            strip_chords.append(0.5 * (c[:-1] + c[1:]))
+            n_strips.append(len(model.members[member].elements))
+        mixing = downwash_mixing(n_strips, model.members[aero.member].axis.element_lengths,
+                                 [g for *_, g, _ in surfaces])
+        flow = FlowCondition(speed or 10.0, aero.density, direction_G=aero.flow_direction)
+        return AeroCoupling(model, [m for m, *_ in surfaces], flow,
+                            stacked_operator(providers, n_strips, input_mixing=mixing), chord=np.concatenate(strip_chords))
 
     def with_strip_unsteady(self, variant, where):
         """A copy of the case whose [aero.strip] unsteady model is `variant`: 'fit', 'fit:n',
@@ -780,6 +841,9 @@ class Case:
         # gravity acts through FreeFlight, turned with the attitude ([environment] gravity is zero here)
         model = build_model(self.model_spec(point_masses=condition.point_masses, stiffness_factor=stiffness_factor,
                                             gravity=False))
+        if aero.surfaces:
+            raise InputError("aero.surfaces", "free flight (trim, flight modes) takes the [aero] member as its only "
+                             "lifting surface: further surfaces are for clamped or prescribed-root analyses")
         member = aero.member
         s = model.members[member].axis.s
         chord, ref = aero.distribution(s)

@@ -53,7 +53,7 @@ def flow_at(speed, alpha_deg):
 def test_split_wing_static_solution_equals_the_one_member_wing():
     """Strip theory (quasi-steady) at 2 deg, 25 m/s: the wing split into two joined members with
     aerodynamics on both gives the one-member wing's static tip deflection and resultant load.
-    Measured: tip 1.5e-10 relative, load 3e-11; tolerance 1e-6 (the task's round-off line)."""
+    Measured: tip 2.7e-11 relative, force and moment 2.8e-11; tolerance 1e-6."""
     one = one_member_wing()
     cp1 = strip_coupling(one, ["wing"], 1.0, 0.5, flow_at(25.0, 2.0), unsteady="quasi_steady")
     static_aeroelastic(cp1, StaticSettings(n_steps=5, relative_tolerance=1e-10))
@@ -73,8 +73,9 @@ def test_split_wing_static_solution_equals_the_one_member_wing():
 def test_split_wing_coupled_eigenvalues_equal_the_one_member_wing(unsteady):
     """The coupled linear system about the deformed static state (2 deg, 28 m/s) of the split
     wing (outer member's root node a joined, dependent node: its strip Jacobians chain through
-    q = T q_free) has the one-member wing's eigenvalues. Measured (the 10 lowest structural
-    ones): 2e-8 relative; tolerance 1e-6."""
+    q = T q_free) has the one-member wing's eigenvalues. Measured (the lowest oscillatory ones,
+    below 200 rad/s): 4.1e-8 (quasi-steady) / 9.0e-8 (fitted lags) relative, the central
+    differences of the strip Jacobians; tolerance 1e-6."""
     def eigenvalues(model, members):
         cp = strip_coupling(model, members, 1.0, 0.5, flow_at(28.0, 2.0), unsteady=unsteady)
         state = static_aeroelastic(cp, StaticSettings(n_steps=5, relative_tolerance=1e-10)).state
@@ -105,15 +106,14 @@ def test_split_wing_flutter_and_divergence_equal_the_one_member_wing():
 
 
 def test_wing_and_tail_plane_total_lift_and_moment_against_closed_form_strip_theory():
-    """A stiff wing (clamped) and a rigid tail plane attached to ground 10 m aft, one coupling over
-    both (strip theory, quasi-steady, no downwash between the surfaces): total lift
-    L = q 2 pi alpha (c_w b_w + c_t b_t) and pitching moment about the origin (each strip's lift at
-    its quarter chord, the reference axis at 40 % chord: the lift's moment arm is its quarter-chord
-    x; the section moment about the reference axis is the lift times 0.15 c, nose up), small
-    angle, in the frame of the undeformed wing. Measured lift 3e-6, moment 4e-6 relative (the
-    wing's residual deformation at 1e3 x stiffness, small-angle terms cos(alpha)); tolerance
-    2e-4 (alpha = 0.5 deg: the normal-force vs lift projection cos(alpha) - 1 = 4e-5)."""
-    stiff = {k: (v * 1e3 if k in ("GJ", "EI_flat", "EI_chord") else v) for k, v in PATIL.items()}
+    """A stiff wing (clamped, stiffness x 1e5) and a rigid tail plane attached to ground 10 m aft,
+    one coupling over both (strip theory, quasi-steady, no downwash between the surfaces), at
+    0.5 deg: the normal force F_z = q 2 pi sin(alpha) (c_w b_w + c_t b_t) (strip theory's normal
+    velocity V sin(alpha) on the undeformed surfaces) and the pitching moment about the origin
+    (each strip's normal force at its quarter chord, 0.15 c ahead of the reference axis at 40 %
+    chord). Measured 2.9e-6 (force) and 5.0e-7 (moment) relative, the stiff wing's residual twist
+    (3e-4 at stiffness x 1e3), chordwise force 2.5e-8 of the normal one; tolerance 2e-5."""
+    stiff = {k: (v * 1e5 if k in ("GJ", "EI_flat", "EI_chord") else v) for k, v in PATIL.items()}
     sec = Section.from_constants(**stiff, name="s")
     c_w, b_w, c_t, b_t, x_t = 1.0, 16.0, 0.6, 3.0, 10.0
     wing = MemberSpec("wing", (0, 0, 0), [StraightSegment(b_w, (0, 1, 0), 8, "s")])
@@ -130,10 +130,116 @@ def test_wing_and_tail_plane_total_lift_and_moment_against_closed_form_strip_the
     static_aeroelastic(cp, StaticSettings(n_steps=2, relative_tolerance=1e-10))
     F, M = cp.total_load_G()
     q = 0.5 * RHO * V ** 2
-    L_w, L_t = q * 2 * np.pi * alpha * c_w * b_w, q * 2 * np.pi * alpha * c_t * b_t
-    # the reference axis (x = 0 wing, x = x_t tail) at 40 % chord: quarter chord 0.15 c ahead of it
-    # (-x); the lift (+z) there gives a moment about +y of -(x_qc) L
+    L_w, L_t = (q * 2 * np.pi * np.sin(alpha) * c * b for c, b in ((c_w, b_w), (c_t, b_t)))
+    # a force +z at x gives -x F_z about +y; quarter chords at x = -0.15 c_w and x_t - 0.15 c_t
     M_y = -((-0.15 * c_w) * L_w + (x_t - 0.15 * c_t) * L_t)
-    lift = F[2] * np.cos(alpha) - F[0] * np.sin(alpha)
-    assert abs(lift - (L_w + L_t)) <= 2e-4 * (L_w + L_t)
-    assert abs(M[1] - M_y) <= 2e-4 * abs(M_y)
+    assert abs(F[2] - (L_w + L_t)) <= 2e-5 * (L_w + L_t)
+    assert abs(M[1] - M_y) <= 2e-5 * abs(M_y)
+    assert abs(F[0]) <= 2e-5 * (L_w + L_t)   # strip theory without drag: the force is normal
+
+
+# ------------------------------------------------------------------ [aero.surfaces.<name>] in a case
+WING_TAIL = """
+[case]
+name = "wing_tail"
+[sections.s]
+GJ = 1.0e9
+EI_flat = 2.0e9
+EI_chord = 4.0e11
+mass_per_length = 0.75
+inertia_x = 0.1
+[members.wing]
+chord_direction_G = [1.0, 0.0, 0.0]
+segments = [{type = "straight", length = 16.0, direction_G = [0.0, 1.0, 0.0], elements = 8, section = "s"}]
+[members.tail]
+start_G = [10.0, 0.0, 0.0]
+chord_direction_G = [1.0, 0.0, 0.0]
+attach = {to = "ground"}
+rigid = true
+segments = [{type = "straight", length = 3.0, direction_G = [0.0, 1.0, 0.0], elements = 4, section = "s"}]
+[root]
+type = "clamped"
+member = "wing"
+[aero]
+member = "wing"
+chord = 1.0
+reference_axis_chord = 0.4
+density = 0.0889
+[aero.strip]
+unsteady = "quasi_steady"
+[aero.surfaces.tail]
+member = "tail"
+chord = 0.6
+reference_axis_chord = 0.4
+downwash_gradient = 0.3
+[aero.surfaces.tail.strip]
+lift_slope = 5.0
+unsteady = "quasi_steady"
+[analyses.modes]
+type = "modes"
+"""
+
+
+def wing_tail(**changes):
+    import tomllib
+    from mbs_wing.pipeline import validate_case
+    raw = tomllib.loads(WING_TAIL)
+    for path, value in changes.items():
+        table = raw
+        *head, key = path.split(".")
+        for k in head:
+            table = table[k]
+        table[key] = value
+    return validate_case(raw, name="wing_tail")
+
+
+def test_case_wing_and_tail_surface_with_downwash_against_closed_form():
+    """A case with [aero.surfaces.tail] (own lift slope 5/rad, d(epsilon)/d(alpha) = 0.3) on a
+    rigid tail plane and a stiff wing, at 1 deg (the root pitched): normal force
+    F_z = q sin(alpha) (2 pi c_w b_w + 5 (1 - 0.3) c_t b_t) and the pitching moment about the
+    origin of the normal forces at the quarter chords (strip theory closed form, undeformed).
+    Measured 2.9e-6 (force), 2.8e-6 (moment) relative (the stiff wing's residual twist; the
+    tail carries 6 % of the force, so a missing downwash would be 1.8 %); tolerance 2e-5."""
+    case = wing_tail()
+    alpha = np.deg2rad(1.0)
+    cp = case.coupling("strip", speed=30.0)
+    cp.set_flow(FlowCondition(30.0, RHO, direction_G=(np.cos(alpha), 0.0, np.sin(alpha))))
+    static_aeroelastic(cp, StaticSettings(n_steps=2, relative_tolerance=1e-10))
+    assert cp.members == ("wing", "tail")
+    F, M = cp.total_load_G()
+    q = 0.5 * RHO * 30.0 ** 2
+    L_w = q * 2 * np.pi * np.sin(alpha) * 1.0 * 16.0
+    L_t = q * 5.0 * (1 - 0.3) * np.sin(alpha) * 0.6 * 3.0
+    M_y = -((-0.15 * 1.0) * L_w + (10.0 - 0.15 * 0.6) * L_t)
+    assert abs(F[2] - (L_w + L_t)) <= 2e-5 * (L_w + L_t)
+    assert abs(M[1] - M_y) <= 2e-5 * abs(M_y)
+
+
+@pytest.mark.parametrize("changes, field", [
+    ({"aero.surfaces.tail.member": "wing"}, "aero.surfaces.tail.member"),
+    ({"aero.surfaces.tail.member": "fin"}, "aero.surfaces.tail.member"),
+    ({"aero.surfaces.tail.downwash_gradient": 1.5}, "aero.surfaces.tail.downwash_gradient"),
+])
+def test_bad_surfaces_name_the_field(changes, field):
+    from mbs_wing.errors import InputError
+    with pytest.raises(InputError) as e:
+        wing_tail(**changes)
+    assert e.value.field == field
+
+
+def test_two_surfaces_on_one_member_name_the_field():
+    from mbs_wing.errors import InputError
+    import tomllib
+    from mbs_wing.pipeline import validate_case
+    raw = tomllib.loads(WING_TAIL)
+    raw["aero"]["surfaces"]["stabiliser"] = dict(raw["aero"]["surfaces"]["tail"])
+    with pytest.raises(InputError) as e:
+        validate_case(raw, name="wing_tail")
+    assert e.value.field == "aero.surfaces.stabiliser.member"
+
+
+def test_vlm_with_surfaces_is_refused_naming_the_field():
+    from mbs_wing.errors import InputError
+    with pytest.raises(InputError) as e:
+        wing_tail().coupling("vlm")
+    assert e.value.field == "aero.surfaces"

@@ -100,12 +100,32 @@ def make_operator(model, member, kind, chord, ref_fraction, **options):
     raise InputError("aero.model", f"must be 'strip' or 'vlm', got {kind!r}")
 
 
-def stacked_operator(providers, n_strips):
+def downwash_mixing(n_strips, main_widths, gradients):
+    """(2N, 2N) input map u_eff = P u of surfaces side by side (n_strips[k] strips each, the first
+    the main wing with strip widths main_widths): surface k's strips see the downwash angle
+    gradients[k] times the main surface's angle of attack, its strips' width-weighted mean
+    w_ref / V (quasi-steady, small angles: w_ref_k -= gradient_k mean(w_ref_main)); None when
+    every gradient is zero."""
+    if not np.any(gradients):
+        return None
+    N = int(sum(n_strips))
+    P = np.eye(2 * N)
+    weights = np.asarray(main_widths, dtype=float) / np.sum(main_widths)
+    start = 0
+    for n, gradient in zip(n_strips, gradients):
+        if gradient:
+            P[start:start + n, :n_strips[0]] -= gradient * weights[None, :]
+        start += n
+    return P
+
+
+def stacked_operator(providers, n_strips, input_mixing=None):
     """Provider flow -> StateSpace of several lifting surfaces' strip operators side by side (each
     a provider of make_operator for its member's n_strips[k] strips, in the coupling's member
     order): block-diagonal, with the inputs u = [w_ref, w_slope] and outputs y = [F_n, M_p] of all
     strips ordered as one coupling's (all w_ref first). No surface induces a flow on another (strip
-    theory's own assumption: no downwash between the surfaces)."""
+    theory's own assumption), unless input_mixing (2N, 2N) maps the coupling's inputs to the
+    operators' (downwash_mixing)."""
     n_strips = [int(n) for n in n_strips]
     N = sum(n_strips)
     starts = np.cumsum([0] + n_strips[:-1])
@@ -122,6 +142,8 @@ def stacked_operator(providers, n_strips):
         C[order, :] = sl.block_diag(*[ss.C for ss in parts]).reshape(2 * N, n_x)
         D[np.ix_(order, order)] = sl.block_diag(*[ss.D for ss in parts])
         E[np.ix_(order, order)] = sl.block_diag(*[ss.E for ss in parts])
+        if input_mixing is not None:
+            B, D, E = B @ input_mixing, D @ input_mixing, E @ input_mixing
         return replace(parts[0], A=A, B=B, C=C, D=D, E=E)
 
     return provider

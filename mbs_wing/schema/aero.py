@@ -1,4 +1,5 @@
-"""[aero]: aerodynamics of one lifting member ([aero], [aero.strip], [aero.vlm], [aero.section_polar]).
+"""[aero]: aerodynamics of the lifting member and further surfaces ([aero], [aero.strip], [aero.vlm],
+[aero.section_polar], [aero.surfaces.<name>]).
 
 Defaults agree with the physics settings (`mbs_wing.physics.aero_models.StripSettings`,
 `VLMSettings`; tests/test_case_file.py checks them field by field)."""
@@ -73,7 +74,26 @@ SECTION_POLAR = Table("Viscous section lift (a 2-D polar) for the aerodynamic mo
     Field("source", "string", REQUIRED, description="where the table comes from (a computation or a measurement)"),
 ))
 
-AERO = Table("Aerodynamics of one member (strips = its beam elements).", (
+SURFACE = Table("A further lifting surface (a tail plane, a fin, a canard) on a member of its own, beside the "
+                "[aero] member: its strips are that member's beam elements, in the same coupling (strip theory; "
+                "no surface induces a flow on another unless `downwash_gradient` is given).", (
+    Field("member", "string", REQUIRED, description="lifting member of this surface (not the [aero] member nor "
+          "another surface's)"),
+    Field("chord", "number", REQUIRED, "m", "chord (or its root value with `chord_table`)", gt=0),
+    Field("reference_axis_chord", "number", REQUIRED, "-", "beam reference axis, chord fraction aft of the leading "
+          "edge", ge=0, le=1),
+    Field("chord_table", "free", None, "m", "[[s, chord], ...] piecewise linear along the member's arc length "
+          "(overrides `chord`)"),
+    Field("reference_axis_table", "free", None, "-", "[[s, fraction], ...] piecewise linear (overrides "
+          "`reference_axis_chord`)"),
+    Field("strip", "table", None, description="this surface's own strip-theory section data (default: [aero.strip])",
+          table=STRIP),
+    Field("downwash_gradient", "number", 0.0, "-", "d(epsilon)/d(alpha): the downwash angle at this surface per "
+          "unit angle of attack of the [aero] member (its strips' span-weighted mean w_ref / V), quasi-steady", ge=0,
+          lt=1),
+))
+
+AERO = Table("Aerodynamics of the lifting member (strips = its beam elements) and of further surfaces ([aero.surfaces.<name>]).", (
     Field("member", "string", REQUIRED, description="lifting member"),
     Field("chord", "number", REQUIRED, "m", "chord (or its root value with `chord_table`)", gt=0),
     Field("reference_axis_chord", "number", REQUIRED, "-", "beam reference axis, chord fraction aft of the leading edge",
@@ -91,5 +111,7 @@ AERO = Table("Aerodynamics of one member (strips = its beam elements).", (
     Field("vlm", "table", {}, description="VLM settings", table=VLM),
     Field("section_polar", "table", None, description="viscous section lift ([aero.section_polar]) for the "
           "models 'strip_polar' / 'vlm_polar'", table=SECTION_POLAR),
+    Field("surfaces", "tables", {}, description="[aero.surfaces.<name>] further lifting surfaces (strip theory)",
+          table=SURFACE),
     Field("references_note", "string", "", description="what the references assumed"),
 ), renamed={"flow_direction": renamed("flow_direction_G", "global frame")})

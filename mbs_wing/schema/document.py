@@ -145,6 +145,14 @@ def _check_references(data):
     aero, flight = data.get("aero"), data.get("flight")
     if aero:
         member(aero["member"], "aero.member")
+        lifting = {aero["member"]: "aero.member"}
+        for sname, surface in aero["surfaces"].items():
+            where = f"aero.surfaces.{sname}.member"
+            member(surface["member"], where)
+            if surface["member"] in lifting:
+                raise InputError(where, f"member {surface['member']!r} already carries a lifting surface "
+                                 f"({lifting[surface['member']]}): one surface per member")
+            lifting[surface["member"]] = where
     if flight:
         for key in ("propulsors", "drag_points"):
             for i, item in enumerate(flight[key]):

@@ -243,3 +243,22 @@ def test_vlm_with_surfaces_is_refused_naming_the_field():
     with pytest.raises(InputError) as e:
         wing_tail().coupling("vlm")
     assert e.value.field == "aero.surfaces"
+
+
+@pytest.mark.slow
+def test_case_tail_on_its_own_support_leaves_the_wing_flutter_unchanged():
+    """A flexible tail plane attached to ground (no structural or downwash coupling with the wing)
+    in the case's coupling: the wing's flutter and divergence speeds equal those of the same
+    case without [aero.surfaces] (two decoupled subsystems; the tail's own modes lie far above).
+    Tolerance 1e-6 relative (bisection tolerance 1e-8)."""
+    flexible = {"sections.s.GJ": 1.0e4, "sections.s.EI_flat": 2.0e4, "sections.s.EI_chord": 4.0e6,
+                "aero.reference_axis_chord": 0.5, "aero.strip.unsteady": "fit", "members.tail.rigid": False}
+    results = []
+    for surfaces in (True, False):
+        case = wing_tail(**flexible, **({} if surfaces else {"aero.surfaces": {}}))
+        cp = case.coupling("strip", speed=20.0)
+        results.append(sweep(cp, np.arange(30.0, 39.5, 1.5), n_modes=5, tolerance=1e-8))
+    with_tail, alone = results
+    assert alone.flutter is not None and alone.divergence is not None
+    assert abs(with_tail.flutter.speed - alone.flutter.speed) <= 1e-6 * alone.flutter.speed
+    assert abs(with_tail.divergence.speed - alone.divergence.speed) <= 1e-6 * alone.divergence.speed

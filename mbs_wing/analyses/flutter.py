@@ -66,14 +66,17 @@ def span_loading(coupling, speed=10.0):
     cp.set_flow(replace(cp.flow, speed=speed))
     N = cp.n_strips
     u = np.concatenate([np.full(N, speed), np.zeros(N)])   # w_ref = V alpha with alpha = 1 rad (linear)
-    F = cp.D_ss @ u
+    # the main member's strips (further surfaces follow them)
+    main = cp.geometry.member_strips[cp.member]
+    F = (cp.D_ss @ u)[main]
+    chord = cp.chord[main]
     axis = cp.handle.axis
     widths = axis.element_lengths
     s_mid = 0.5 * (axis.s[:-1] + axis.s[1:])
     q = 0.5 * cp.flow.density * speed ** 2
-    cl = F[:N] / (q * cp.chord * widths)
+    cl = F / (q * chord * widths)
     return {"s": s_mid.tolist(), "cl": cl.tolist(),
-            "lift_relative_to_2pi_strips": float(F[:N].sum() / (q * 2 * np.pi * (cp.chord * widths).sum()))}
+            "lift_relative_to_2pi_strips": float(F.sum() / (q * 2 * np.pi * (chord * widths).sum()))}
 
 
 def convergence_rows(case, kind, settings, speeds, static, progress=QUIET, warnings=None):

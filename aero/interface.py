@@ -89,7 +89,8 @@ def vlm_operator(sections: SectionFrames, n_chordwise=4, spanwise_subdivisions=1
                  chord_spacing="uniform", mirror_plane=None, wake: Optional[WakeSettings] = None,
                  tip_inset=0.25, reduction_tolerance=0.0, reduction_method="residualise"):
     """Provider flow -> StateSpace (VLM, inputs 'kinematics', outputs 'section') for the
-    strips of ``sections``. The onset direction defaults to the mean chord direction.
+    strips of ``sections`` (a SectionFrames, or a list of them: several surfaces in one lattice,
+    their strips in that order). The onset direction defaults to the mean chord direction.
 
     reduction_tolerance > 0: the wake states are replaced by a balanced reduction
     (aero.model_reduction) whose relative error bound 2 sum sigma_discarded / sigma_1 is at most
@@ -103,11 +104,20 @@ def vlm_operator(sections: SectionFrames, n_chordwise=4, spanwise_subdivisions=1
     a dict describing the last reduction (None without one)."""
     if not (np.isfinite(reduction_tolerance) and reduction_tolerance >= 0):
         raise AeroInputError(f"reduction_tolerance: must be >= 0, got {reduction_tolerance!r}")
-    lat = build_lattice_from_sections(sections.r_ref_G, sections.e_chord_G, sections.e_normal_G,
-                                      sections.chord, sections.ref_fraction, n_chordwise,
-                                      spanwise_subdivisions=spanwise_subdivisions,
-                                      chord_spacing=chord_spacing, mirror_plane=mirror_plane,
-                                      tip_inset=tip_inset)
+    if isinstance(sections, (list, tuple)):
+        # several lifting surfaces in one lattice (their strips in this order)
+        lat = build_lattice_from_sections([s.r_ref_G for s in sections], [s.e_chord_G for s in sections],
+                                          [s.e_normal_G for s in sections], [s.chord for s in sections],
+                                          [s.ref_fraction for s in sections], n_chordwise,
+                                          spanwise_subdivisions=spanwise_subdivisions,
+                                          chord_spacing=chord_spacing, mirror_plane=mirror_plane,
+                                          tip_inset=tip_inset, name=[f"surface{k}" for k in range(len(sections))])
+    else:
+        lat = build_lattice_from_sections(sections.r_ref_G, sections.e_chord_G, sections.e_normal_G,
+                                          sections.chord, sections.ref_fraction, n_chordwise,
+                                          spanwise_subdivisions=spanwise_subdivisions,
+                                          chord_spacing=chord_spacing, mirror_plane=mirror_plane,
+                                          tip_inset=tip_inset)
     e_c = lat.strip_e_chord_G.mean(axis=0)
     e_c /= np.linalg.norm(e_c)
     W_kin = lat.kinematics_to_normalwash()

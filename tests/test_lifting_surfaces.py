@@ -262,3 +262,61 @@ def test_case_tail_on_its_own_support_leaves_the_wing_flutter_unchanged():
     assert alone.flutter is not None and alone.divergence is not None
     assert abs(with_tail.flutter.speed - alone.flutter.speed) <= 1e-6 * alone.flutter.speed
     assert abs(with_tail.divergence.speed - alone.divergence.speed) <= 1e-6 * alone.divergence.speed
+
+
+# ------------------------------------------------------------------ VLM: several surfaces, one lattice
+def _flat_sections(y0, y1, n, x, z, c, ref=0.4):
+    """Undeformed stations of a straight surface along +y_G (chord +x_G, normal +z_G)."""
+    r = np.column_stack([np.full(n + 1, x), np.linspace(y0, y1, n + 1), np.full(n + 1, z)])
+    return r, np.tile([1.0, 0.0, 0.0], (n + 1, 1)), np.tile([0.0, 0.0, 1.0], (n + 1, 1)), np.full(n + 1, c), \
+        np.full(n + 1, ref)
+
+
+def test_wing_and_tail_in_one_lattice_against_the_aero_package_multi_surface_steady_solve():
+    """A stiff wing (clamped) and a rigid tail plane (attached to ground, 4 m aft, 0.3 m up) in ONE
+    lattice (make_operator with both members): the steady strip loads of the coupling at its static
+    solution against the aero package's own multi-surface steady VLM, its lattice built here from
+    the undeformed planform (same panels, mirror plane, wake length 40 mean chords). Measured:
+    normal forces 7.6e-5, pitching moments 5.5e-5 of the largest, the same as the wing alone
+    (7.9e-5: the wake-ring state space against the steady solver's wake, not the surfaces);
+    tolerance 3e-4. The tail sits in the wing's wake: its lift is 16 % below the tail alone."""
+    from aero.lattice import build_lattice_from_sections
+    from aero.vlm_steady import solve_steady
+    stiff = {k: (v * 1e5 if k in ("GJ", "EI_flat", "EI_chord") else v) for k, v in PATIL.items()}
+    sec = Section.from_constants(**stiff, name="s")
+    c_w, b_w, c_t, b_t, x_t, z_t = 1.0, 16.0, 0.6, 3.0, 4.0, 0.3
+    wing = MemberSpec("wing", (0, 0, 0), [StraightSegment(b_w, (0, 1, 0), 8, "s")])
+    tail = MemberSpec("tail", (x_t, 0, z_t), [StraightSegment(b_t, (0, 1, 0), 4, "s")],
+                      attach=AttachmentSpec("ground"), rigid=True)
+    model = build_model(ModelSpec(members=[wing, tail], sections={"s": sec}, clamped=[("wing", 0.0)]))
+    alpha, V = np.deg2rad(2.0), 30.0
+    v_G = V * np.array([np.cos(alpha), 0.0, np.sin(alpha)])
+    operator = make_operator(model, ["wing", "tail"], "vlm", [c_w, c_t], [0.4, 0.4], n_chordwise=4,
+                             mirror_plane="xz", wake_length_chords=40.0)
+    cp = AeroCoupling(model, ("wing", "tail"), FlowCondition(V, RHO, direction_G=v_G / V), operator)
+    assert len(operator.lattice.surfaces) == 2
+    static_aeroelastic(cp, StaticSettings(n_steps=2, relative_tolerance=1e-10))
+    with cp.aero_mode("steady"):
+        y = cp.D_ss @ cp.kinematics()
+    N = cp.n_strips
+    w, t = _flat_sections(0, b_w, 8, 0, 0, c_w), _flat_sections(0, b_t, 4, x_t, z_t, c_t)
+    lattice = build_lattice_from_sections(*[[a, b] for a, b in zip(w, t)], 4, mirror_plane="xz", name=["wing", "tail"])
+    loads = solve_steady(lattice, v_G, RHO, wake_length=40.0 * lattice.mean_chord).strip_loads()
+    F_n, M_p = loads.normal_force(lattice.strip_e_normal_G), loads.pitch_moment(lattice.strip_e_span_G)
+    assert np.abs(y[:N] - F_n).max() <= 3e-4 * np.abs(F_n).max()
+    assert np.abs(y[N:] - M_p).max() <= 3e-4 * np.abs(M_p).max()
+    alone = build_lattice_from_sections(*t, 4, mirror_plane="xz")
+    tail_alone = solve_steady(alone, v_G, RHO, wake_length=40.0 * lattice.mean_chord).strip_loads()
+    assert y[8:N].sum() < 0.9 * tail_alone.normal_force(alone.strip_e_normal_G).sum()   # the wing's downwash
+
+
+def test_overlapping_surfaces_in_one_lattice_are_refused_naming_the_field():
+    from mbs_wing.errors import InputError
+    sec = Section.from_constants(**PATIL, name="s")
+    wing = MemberSpec("wing", (0, 0, 0), [StraightSegment(16.0, (0, 1, 0), 8, "s")])
+    copy = MemberSpec("copy", (0, 4.0, 0), [StraightSegment(3.0, (0, 1, 0), 4, "s")],
+                      attach=AttachmentSpec("ground"), rigid=True)
+    model = build_model(ModelSpec(members=[wing, copy], sections={"s": sec}, clamped=[("wing", 0.0)]))
+    with pytest.raises(InputError) as e:
+        make_operator(model, ["wing", "copy"], "vlm", [1.0, 1.0], [0.4, 0.4], n_chordwise=2)
+    assert e.value.field == "aero.surfaces"

@@ -419,3 +419,58 @@ class MemberGeometry:
             raise LatticeFoldError(f"{where}: the deformed wing folds the vortex lattice at strip {int(bad[0])} "
                                    f"(of {along.shape[1]}; {bad.size} strips): {what}; no aerodynamic geometry "
                                    f"exists at this deformation")
+
+
+class SurfacesGeometry:
+    """Span stations of several members, the lifting surfaces of one lattice (MemberGeometry of
+    each): `sections(configuration)` a list of SectionFrames in member order; `displacement` the
+    largest of the members' (each in its own mean chords); `check_folds` each member's."""
+
+    def __init__(self, model, members, chords, ref_fractions):
+        self.parts = [MemberGeometry(model, m, c, r) for m, c, r in zip(members, chords, ref_fractions)]
+        self.model = model
+        self.members = tuple(members)
+        self.member = self.members[0]
+        self.reference = [p.reference for p in self.parts]
+        self.mean_chord = float(np.mean(np.concatenate([p.chord for p in self.parts])))
+        check_surface_overlap(self.reference, self.members)
+
+    def sections(self, configuration=CFG.Current):
+        return [p.sections(configuration) for p in self.parts]
+
+    def displacement(self, a, b=None):
+        b = self.reference if b is None else b
+        return max(p.displacement(x, y) for p, x, y in zip(self.parts, a, b))
+
+    def check_folds(self, sections, where="aero"):
+        for p, s in zip(self.parts, sections):
+            p.check_folds(s, where)
+
+
+def check_surface_overlap(sections, members, where="aero.surfaces"):
+    """InputError naming the second surface's member when two surfaces' lattices overlap: a strip
+    centre (mid leading / trailing edge) of one lies inside a strip of the other, in that strip's
+    plane (within 1e-3 of its mean chord off it)."""
+    def strips(s):
+        le, te = edge_points(s)
+        return le[:-1], le[1:], te[:-1], te[1:]
+    for i in range(len(sections)):
+        for j in range(len(sections)):
+            if i == j:
+                continue
+            a0, a1, b0, b1 = strips(sections[i])
+            centre = 0.25 * sum(strips(sections[j]))
+            tol = 1e-3 * float(np.mean(sections[i].chord))
+            for k in range(a0.shape[0]):
+                # strip k of surface i as the bilinear patch ~ parallelogram (le0, le1 - le0, te0 - le0)
+                e_span, e_chord = a1[k] - a0[k], b0[k] - a0[k]
+                normal = np.cross(e_span, e_chord)
+                normal /= np.linalg.norm(normal)
+                d = centre - a0[k]
+                off = np.abs(d @ normal)
+                basis = np.column_stack([e_span, e_chord])
+                coef = np.linalg.lstsq(basis, (d - np.outer(d @ normal, normal)).T, rcond=None)[0]
+                inside = (off <= tol) & np.all((coef > 1e-9) & (coef < 1 - 1e-9), axis=0)
+                if np.any(inside):
+                    raise InputError(where, f"the lifting surfaces on members {members[i]!r} and {members[j]!r} "
+                                     "overlap in the lattice")

@@ -10,7 +10,7 @@ import exudyn as exu
 from aero.interface import SectionFrames, strip_operator, vlm_operator, WakeSettings
 
 from ..errors import InputError
-from .aero_geometry import GeometryRule, MemberGeometry, member_sections  # noqa: F401 (member_sections: its home)
+from .aero_geometry import GeometryRule, MemberGeometry, SurfacesGeometry, member_sections  # noqa: F401 (member_sections: its home)
 from .aero_operator import GeometricOperator
 
 
@@ -73,7 +73,9 @@ class VLMSettings:
 
 
 def make_operator(model, member, kind, chord, ref_fraction, **options):
-    """Provider flow -> StateSpace for AeroCoupling. kind: 'strip' (options: the fields of
+    """Provider flow -> StateSpace for AeroCoupling. member: a member name; for 'vlm' also a list of
+    members (lifting surfaces of one lattice; chord and ref_fraction then one per member).
+    kind: 'strip' (options: the fields of
     StripSettings but compressibility, defaults from it) or 'vlm' (options: n_chordwise,
     spanwise_subdivisions, chord_spacing, wake_length_chords, geometry, geometry_tolerance,
     induced_drag (defaults from VLMSettings), mirror_plane, wake_panels...). The VLM's is a GeometricOperator
@@ -92,7 +94,10 @@ def make_operator(model, member, kind, chord, ref_fraction, **options):
             raise InputError("aero.vlm.induced_drag", f"must be 'near_field' or 'trefftz', got {induced_drag!r}")
         wake_options = {k: options.pop(k) for k in list(options) if k.startswith("wake_")}
         wake = WakeSettings(**{k[len("wake_"):]: v for k, v in wake_options.items()}) if wake_options else None
-        geometry = MemberGeometry(model, member, chord, ref_fraction)
+        if isinstance(member, str):
+            geometry = MemberGeometry(model, member, chord, ref_fraction)
+        else:   # several surfaces in one lattice: member, chord, ref_fraction are per-member lists
+            geometry = SurfacesGeometry(model, member, chord, ref_fraction)
         operator = GeometricOperator(geometry, lambda sections: vlm_operator(sections, wake=wake, **options), rule)
         # the coupling's loads of the deformed lattice add the Trefftz-plane induced drag ('trefftz')
         operator.induced_drag = induced_drag

@@ -734,14 +734,13 @@ class Case:
         if root_angle_deg:
             spec.members = [replace(m, segments=[replace(s, twist_deg=tuple(np.asarray(s.twist_deg) + root_angle_deg))
                                                  for s in m.segments]) for m in spec.members]
-        if aero.surfaces and (kind != "strip" or polar):
-            raise InputError("aero.surfaces", f"further lifting surfaces need strip theory (model 'strip'), got "
-                             f"{kind + ('_polar' if polar else '')!r}: the VLM lattice and the section polar hold the "
-                             "[aero] member only")
+        if aero.surfaces and polar:
+            raise InputError("aero.surfaces", f"the section polar ({kind}_polar) holds the [aero] member only: "
+                             "further lifting surfaces need the model 'strip' or 'vlm'")
         model = build_model(spec)
         chord, ref = aero.distribution(model.members[aero.member].axis.s)
-        if kind == "strip" and aero.surfaces:
-            return self._surfaces_coupling(model, aero, chord, ref, speed)
+        if aero.surfaces:
+            return self._surfaces_coupling(model, aero, chord, ref, speed, kind, vlm_overrides)
         if kind == "strip":
             if aero.strip.compressibility != "none":
                 raise InputError("aero.strip.compressibility", "compressibility needs a Mach number: it applies to "
@@ -759,28 +758,41 @@ class Case:
             coupling.section_polar = aero.section_polar
         return coupling
 
-    def _surfaces_coupling(self, model, aero, chord, ref, speed):
-        """AeroCoupling over the [aero] member and the further surfaces (strip theory): one strip
+    def _surfaces_coupling(self, model, aero, chord, ref, speed, kind, vlm_overrides=None):
+        """AeroCoupling over the [aero] member and the further surfaces. Strip theory: one strip
         operator per surface, side by side (aero_models.stacked_operator), with each surface's
-        quasi-steady downwash from the [aero] member's angle of attack."""
+        quasi-steady downwash from the [aero] member's angle of attack; VLM: all surfaces in one
+        lattice (the wing's wake reaches the tail)."""
         surfaces = [(aero.member, chord, ref, aero.strip, 0.0, "aero.strip")]
         for sf in aero.surfaces:
             s_chord, s_ref = sf.distribution(model.members[sf.member].axis.s)
             surfaces.append((sf.member, s_chord, s_ref, sf.strip, sf.downwash_gradient, f"aero.surfaces.{sf.name}.strip"))
-        providers, strip_chords, n_strips = [], [], []
+        flow = FlowCondition(speed or 10.0, aero.density, direction_G=aero.flow_direction)
+        members = [m for m, *_ in surfaces]
+        strip_chords = np.concatenate([0.5 * (c[:-1] + c[1:]) for _, c, *_ in surfaces])
+        if kind == "vlm":
+            for sf in aero.surfaces:
+                if sf.downwash_gradient:
+                    raise InputError(f"aero.surfaces.{sf.name}.downwash_gradient", "the VLM computes the downwash "
+                                     "of the wing at the tail itself (one lattice): leave it 0")
+            vlm = replace(aero.vlm, **(vlm_overrides or {}))
+            with aero_input("vlm"):
+                operator = make_operator(model, members, "vlm", [c for _, c, *_ in surfaces],
+                                         [r for _, _, r, *_ in surfaces], mirror_plane=aero.mirror_plane,
+                                         **vlm.operator_options())
+            return AeroCoupling(model, members, flow, operator, chord=strip_chords)
+        providers, n_strips = [], []
         for member, c, r, strip, _, where in surfaces:
             if strip.compressibility != "none":
                 raise InputError(f"{where}.compressibility", "compressibility needs a Mach number: it applies to "
                                  "free-flight conditions only; set it to 'none' here")
             with aero_input("strip"):
                 providers.append(make_operator(model, member, "strip", c, r, **strip.operator_options()))
-            strip_chords.append(0.5 * (c[:-1] + c[1:]))
             n_strips.append(len(model.members[member].elements))
         mixing = downwash_mixing(n_strips, model.members[aero.member].axis.element_lengths,
                                  [g for *_, g, _ in surfaces])
-        flow = FlowCondition(speed or 10.0, aero.density, direction_G=aero.flow_direction)
-        return AeroCoupling(model, [m for m, *_ in surfaces], flow,
-                            stacked_operator(providers, n_strips, input_mixing=mixing), chord=np.concatenate(strip_chords))
+        return AeroCoupling(model, members, flow, stacked_operator(providers, n_strips, input_mixing=mixing),
+                            chord=strip_chords)
 
     def with_strip_unsteady(self, variant, where):
         """A copy of the case whose [aero.strip] unsteady model is `variant`: 'fit', 'fit:n',

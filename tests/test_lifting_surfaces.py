@@ -238,11 +238,17 @@ def test_two_surfaces_on_one_member_name_the_field():
     assert e.value.field == "aero.surfaces.stabiliser.member"
 
 
-def test_vlm_with_surfaces_is_refused_naming_the_field():
+def test_vlm_with_a_downwash_gradient_is_refused_naming_the_field():
     from mbs_wing.errors import InputError
     with pytest.raises(InputError) as e:
         wing_tail().coupling("vlm")
-    assert e.value.field == "aero.surfaces"
+    assert e.value.field == "aero.surfaces.tail.downwash_gradient"
+
+
+def test_case_vlm_coupling_holds_all_surfaces_in_one_lattice():
+    cp = wing_tail(**{"aero.surfaces.tail.downwash_gradient": 0.0}).coupling("vlm")
+    assert cp.members == ("wing", "tail") and len(cp.operator.lattice.surfaces) == 2
+    assert cp.n_strips == 12
 
 
 @pytest.mark.slow

@@ -363,7 +363,11 @@ def member_sections(model, member, chord, ref_fraction, configuration=CFG.Initia
 
 
 def edge_points(sections: SectionFrames):
-    """(leading edge (n, 3), trailing edge (n, 3)) of the stations, m."""
+    """(leading edge (n, 3), trailing edge (n, 3)) of the stations, m (of a list of SectionFrames:
+    the surfaces' stations one after the other)."""
+    if isinstance(sections, (list, tuple)):
+        parts = [edge_points(s) for s in sections]
+        return np.vstack([p[0] for p in parts]), np.vstack([p[1] for p in parts])
     le = sections.r_ref_G - (sections.ref_fraction * sections.chord)[:, None] * sections.e_chord_G
     return le, le + sections.chord[:, None] * sections.e_chord_G
 

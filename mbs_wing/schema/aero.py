@@ -75,8 +75,9 @@ SECTION_POLAR = Table("Viscous section lift (a 2-D polar) for the aerodynamic mo
 ))
 
 SURFACE = Table("A further lifting surface (a tail plane, a fin, a canard) on a member of its own, beside the "
-                "[aero] member: its strips are that member's beam elements, in the same coupling (strip theory; "
-                "no surface induces a flow on another unless `downwash_gradient` is given).", (
+                "[aero] member: its strips are that member's beam elements, in the same coupling. Strip theory: no "
+                "surface induces a flow on another unless `downwash_gradient` is given; VLM: all surfaces in one "
+                "lattice ([aero.vlm] settings).", (
     Field("member", "string", REQUIRED, description="lifting member of this surface (not the [aero] member nor "
           "another surface's)"),
     Field("chord", "number", REQUIRED, "m", "chord (or its root value with `chord_table`)", gt=0),
@@ -89,7 +90,8 @@ SURFACE = Table("A further lifting surface (a tail plane, a fin, a canard) on a 
     Field("strip", "table", None, description="this surface's own strip-theory section data (default: [aero.strip])",
           table=STRIP),
     Field("downwash_gradient", "number", 0.0, "-", "d(epsilon)/d(alpha): the downwash angle at this surface per "
-          "unit angle of attack of the [aero] member (its strips' span-weighted mean w_ref / V), quasi-steady", ge=0,
+          "unit angle of attack of the [aero] member (its strips' span-weighted mean w_ref / V), quasi-steady; "
+          "strip theory only (the VLM computes the downwash)", ge=0,
           lt=1),
 ))
 
@@ -111,7 +113,7 @@ AERO = Table("Aerodynamics of the lifting member (strips = its beam elements) an
     Field("vlm", "table", {}, description="VLM settings", table=VLM),
     Field("section_polar", "table", None, description="viscous section lift ([aero.section_polar]) for the "
           "models 'strip_polar' / 'vlm_polar'", table=SECTION_POLAR),
-    Field("surfaces", "tables", {}, description="[aero.surfaces.<name>] further lifting surfaces (strip theory)",
+    Field("surfaces", "tables", {}, description="[aero.surfaces.<name>] further lifting surfaces",
           table=SURFACE),
     Field("references_note", "string", "", description="what the references assumed"),
 ), renamed={"flow_direction": renamed("flow_direction_G", "global frame")})

@@ -1,15 +1,16 @@
 """Aerodynamic operators for a beam member, from the `aero` package: the member's nodes are the
 span stations (its elements the strips), with the section frames of the model's initial state
 (the static solution once solved, so operators built after it follow the deformed wing)."""
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
+import scipy.linalg as sl
 import exudyn as exu
 
 from aero.interface import SectionFrames, strip_operator, vlm_operator, WakeSettings
 
 from ..errors import InputError
-from .aero_geometry import GeometryRule, MemberGeometry, member_sections  # noqa: F401 (member_sections: its home)
+from .aero_geometry import GeometryRule, MemberGeometry, SurfacesGeometry, member_sections  # noqa: F401 (member_sections: its home)
 from .aero_operator import GeometricOperator
 
 
@@ -72,7 +73,9 @@ class VLMSettings:
 
 
 def make_operator(model, member, kind, chord, ref_fraction, **options):
-    """Provider flow -> StateSpace for AeroCoupling. kind: 'strip' (options: the fields of
+    """Provider flow -> StateSpace for AeroCoupling. member: a member name; for 'vlm' also a list of
+    members (lifting surfaces of one lattice; chord and ref_fraction then one per member).
+    kind: 'strip' (options: the fields of
     StripSettings but compressibility, defaults from it) or 'vlm' (options: n_chordwise,
     spanwise_subdivisions, chord_spacing, wake_length_chords, geometry, geometry_tolerance,
     induced_drag (defaults from VLMSettings), mirror_plane, wake_panels...). The VLM's is a GeometricOperator
@@ -91,12 +94,64 @@ def make_operator(model, member, kind, chord, ref_fraction, **options):
             raise InputError("aero.vlm.induced_drag", f"must be 'near_field' or 'trefftz', got {induced_drag!r}")
         wake_options = {k: options.pop(k) for k in list(options) if k.startswith("wake_")}
         wake = WakeSettings(**{k[len("wake_"):]: v for k, v in wake_options.items()}) if wake_options else None
-        geometry = MemberGeometry(model, member, chord, ref_fraction)
+        if isinstance(member, str):
+            geometry = MemberGeometry(model, member, chord, ref_fraction)
+        else:   # several surfaces in one lattice: member, chord, ref_fraction are per-member lists
+            geometry = SurfacesGeometry(model, member, chord, ref_fraction)
         operator = GeometricOperator(geometry, lambda sections: vlm_operator(sections, wake=wake, **options), rule)
         # the coupling's loads of the deformed lattice add the Trefftz-plane induced drag ('trefftz')
         operator.induced_drag = induced_drag
         return operator
     raise InputError("aero.model", f"must be 'strip' or 'vlm', got {kind!r}")
+
+
+def downwash_mixing(n_strips, main_widths, gradients):
+    """(2N, 2N) input map u_eff = P u of surfaces side by side (n_strips[k] strips each, the first
+    the main wing with strip widths main_widths): surface k's strips see the downwash angle
+    gradients[k] times the main surface's angle of attack, its strips' width-weighted mean
+    w_ref / V (quasi-steady, small angles: w_ref_k -= gradient_k mean(w_ref_main)); None when
+    every gradient is zero."""
+    if not np.any(gradients):
+        return None
+    N = int(sum(n_strips))
+    P = np.eye(2 * N)
+    weights = np.asarray(main_widths, dtype=float) / np.sum(main_widths)
+    start = 0
+    for n, gradient in zip(n_strips, gradients):
+        if gradient:
+            P[start:start + n, :n_strips[0]] -= gradient * weights[None, :]
+        start += n
+    return P
+
+
+def stacked_operator(providers, n_strips, input_mixing=None):
+    """Provider flow -> StateSpace of several lifting surfaces' strip operators side by side (each
+    a provider of make_operator for its member's n_strips[k] strips, in the coupling's member
+    order): block-diagonal, with the inputs u = [w_ref, w_slope] and outputs y = [F_n, M_p] of all
+    strips ordered as one coupling's (all w_ref first). No surface induces a flow on another (strip
+    theory's own assumption), unless input_mixing (2N, 2N) maps the coupling's inputs to the
+    operators' (downwash_mixing)."""
+    n_strips = [int(n) for n in n_strips]
+    N = sum(n_strips)
+    starts = np.cumsum([0] + n_strips[:-1])
+    # position in the coupling's [w_ref, w_slope] of each surface's own [w_ref, w_slope]
+    order = np.concatenate([np.concatenate([a + np.arange(n), N + a + np.arange(n)]) for a, n in zip(starts, n_strips)])
+
+    def provider(flow):
+        parts = [p(flow) for p in providers]
+        A = sl.block_diag(*[ss.A for ss in parts])
+        n_x = A.shape[0]
+        B, C = np.zeros((n_x, 2 * N)), np.zeros((2 * N, n_x))
+        D, E = np.zeros((2 * N, 2 * N)), np.zeros((2 * N, 2 * N))
+        B[:, order] = sl.block_diag(*[ss.B for ss in parts]).reshape(n_x, 2 * N)
+        C[order, :] = sl.block_diag(*[ss.C for ss in parts]).reshape(2 * N, n_x)
+        D[np.ix_(order, order)] = sl.block_diag(*[ss.D for ss in parts])
+        E[np.ix_(order, order)] = sl.block_diag(*[ss.E for ss in parts])
+        if input_mixing is not None:
+            B, D, E = B @ input_mixing, D @ input_mixing, E @ input_mixing
+        return replace(parts[0], A=A, B=B, C=C, D=D, E=E)
+
+    return provider
 
 
 def nonlinear_strip_model(provider, compressible_at=None):

@@ -63,14 +63,14 @@ def span_loading(coupling, speed=10.0):
     total lift relative to 2 pi strip theory. Explains the strip/VLM difference (finite-span
     lift loss)."""
     cp = coupling
-    cp.set_flow(replace(cp.flow, speed=speed))
+    flow = replace(cp.flow, speed=speed)
     N = cp.n_strips
     u = np.concatenate([np.full(N, speed), np.zeros(N)])   # w_ref = V alpha with alpha = 1 rad (linear)
-    F = cp.D_ss @ u
+    F = cp.operator_cache.at(flow).D_ss @ u   # the steady gain at `flow`, the coupling left at its own
     axis = cp.handle.axis
     widths = axis.element_lengths
     s_mid = 0.5 * (axis.s[:-1] + axis.s[1:])
-    q = 0.5 * cp.flow.density * speed ** 2
+    q = 0.5 * flow.density * speed ** 2
     cl = F[:N] / (q * cp.chord * widths)
     return {"s": s_mid.tolist(), "cl": cl.tolist(),
             "lift_relative_to_2pi_strips": float(F[:N].sum() / (q * 2 * np.pi * (cp.chord * widths).sum()))}

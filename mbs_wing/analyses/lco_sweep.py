@@ -145,6 +145,8 @@ def switch_speed(coupling, V):
     A(44 m/s) = 1.1 A(40 m/s) to 2e-15)."""
     if coupling.flow.speed == float(V):
         return
+    # in place, not passed to a solve: the run goes on with the wing in motion (the Exudyn ODE1
+    # object of the states is the coupling's), only the air changes
     coupling.set_flow(replace(coupling.flow, speed=float(V)))
 
 

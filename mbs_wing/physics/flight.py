@@ -222,6 +222,9 @@ class FreeFlight:
             mbs.SetLoadParameter(load, "loadVector", list(g))
         for load, d in zip(self.thrust_loads, self.thrust_directions):
             mbs.SetLoadParameter(load, "loadVector", list(self.thrust * d))
+        # in place, as the gravity and thrust loads above: the trim variables are the state of the
+        # flight the coupling is left in (the static solves of the trim iteration, and after the
+        # trim its linearisation and time runs, read this flow direction and flap)
         cp = self.coupling
         cp.flap_deflection = self.strip_deflection(self.controls)
         cp.set_flow(replace(cp.flow, direction_G=(np.cos(self.alpha), 0.0, np.sin(self.alpha))))
@@ -278,6 +281,8 @@ class FreeFlight:
         settings = settings or TrimSettings()
         cp = self.coupling
         if speed is not None:
+            # in place: the trim's speed is part of the flight state it leaves the coupling in (set_state
+            # keeps it while it turns the flow with alpha)
             cp.set_flow(replace(cp.flow, speed=float(speed)))
         names = [n for n in settings.variables]
         known = ("alpha", "thrust", *self.control_gains)

@@ -136,14 +136,15 @@ class _Evaluator:
         """(system, lam, Z, share) at speed; Z and share (structural shares) None unless vectors,
         lam too unless eigen (the system alone, e.g. for its steady stiffness margin)."""
         cp = self.coupling
-        cp.set_flow(replace(cp.flow, speed=float(speed)))
+        flow = replace(cp.flow, speed=float(speed))
         t0 = time.perf_counter()
         if self.reference is None:
-            state, structure, load_map = static_aeroelastic(cp, replace(self.static_settings)).state, None, None
+            state = static_aeroelastic(cp, replace(self.static_settings), flow=flow).state
+            structure, load_map = None, None
         else:
             (state, structure, load_map), self.reused = self.reference, self.reused + 1
         t1 = time.perf_counter()
-        system = linearise_coupled(cp, state, structure=structure, load_map=load_map)
+        system = linearise_coupled(cp, state, structure=structure, flow=flow, load_map=load_map)
         if self.reference is None and unloaded_reference(cp, state, system):
             self.reference = (state, system.structure, (system.G, system.T_c))
         if self.structural_modes is not None:

@@ -147,7 +147,7 @@ def vlm_operator(sections: SectionFrames, n_chordwise=4, spanwise_subdivisions=1
                             "relative_error_bound": rom.relative_error_bound}
         ss = unit["reduced"] or full
         provider.reduction = unit["info"]
-        return StateSpace(V * ss.A, V * ss.B, rho * V * ss.C, rho * V * ss.D, rho * ss.E, "normalwash", "section")
+        return ss.at_flow(V, rho)
 
     def provider(flow):
         return normalwash_state_space(flow).with_input_map(W_kin, "kinematics")

@@ -112,6 +112,14 @@ class StateSpace:
             G = G + self.C @ np.linalg.solve(s * np.eye(self.n_states) - self.A, self.B)
         return G
 
+    def at_flow(self, speed, density):
+        """This state space of a model at unit speed and density (V = 1 m/s, rho = 1 kg/m^3) at
+        `speed` (m/s) and `density` (kg/m^3): A and B scale with V, C and D with rho V, E with rho
+        (the unsteady VLM's exact scaling with the flow of one direction)."""
+        V, rho = float(speed), float(density)
+        return StateSpace(V * self.A, V * self.B, rho * V * self.C, rho * V * self.D, rho * self.E,
+                          self.input_kind, self.output_kind)
+
     def with_input_map(self, W, input_kind=""):
         """State space for the input u' with u = W u' (B W, D W, E W)."""
         return StateSpace(self.A, self.B @ W, self.C, self.D @ W, self.E @ W,

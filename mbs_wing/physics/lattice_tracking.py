@@ -94,7 +94,7 @@ class ProjectedProvider:
 
     def normalwash_state_space(self, flow):
         ss, V, rho = self._unit(flow)
-        return StateSpace(V * ss.A, V * ss.B, rho * V * ss.C, rho * V * ss.D, rho * ss.E, "normalwash", "section")
+        return ss.at_flow(V, rho)
 
     def __call__(self, flow):
         return self.normalwash_state_space(flow).with_input_map(self._W_kin, "kinematics")

@@ -939,6 +939,16 @@ class Case:
         a built model (its mesh: refined models too), physics.controls.strip_gains."""
         return self._gains({name: h.axis for name, h in model.members.items()})
 
+    def half_model_field(self):
+        """The field that makes the case a half model ('root.symmetric_half' or "aero.mirror_plane
+        'xz'"), or None for a full-span case: such a model has no antisymmetric motion."""
+        root, aero = self.data["root"], self.data.get("aero")
+        if root["type"] == "free_body" and bool(root.get("symmetric_half")):
+            return "root.symmetric_half"
+        if aero and aero["mirror_plane"] == "xz":
+            return "aero.mirror_plane 'xz'"
+        return None
+
     def check_controls(self):
         """Each control surface on a lifting member, its s_range within the member and covering a
         strip centre, antisymmetric ones only on a full-span model (neither root.symmetric_half nor
@@ -950,9 +960,7 @@ class Case:
             raise InputError("controls", "control surfaces need an [aero] table (the lifting member)")
         axes = self.member_axes()
         lifting = self.lifting_members()
-        root = self.data["root"]
-        half = root["type"] == "free_body" and bool(root.get("symmetric_half"))
-        mirrored = self.data["aero"]["mirror_plane"] == "xz"
+        half = self.half_model_field()
         for c in controls:
             table = self._control_field(c.name)
             where = f"{table}.s_range" if self.data["controls"] else "flight.flap_range"
@@ -970,10 +978,9 @@ class Case:
                 nearest = s_mid[np.argmin(np.abs(s_mid - 0.5 * (lo + hi)))]
                 raise InputError(where, f"[{lo:g}, {hi:g}] m contains no strip centre of {c.member!r} (the nearest "
                                  f"is at {nearest:.6g} m)")
-            if c.antisymmetric and (half or mirrored):
-                raise InputError(f"{table}.antisymmetric", "a half model (" + ("root.symmetric_half" if half else
-                                 "aero.mirror_plane 'xz'") + ") has no antisymmetric motion: an antisymmetric control "
-                                 "needs a full-span model")
+            if c.antisymmetric and half:
+                raise InputError(f"{table}.antisymmetric", f"a half model ({half}) has no antisymmetric motion: an "
+                                 "antisymmetric control needs a full-span model")
         gains = self._gains(axes)
         for member in {c.member for c in controls}:
             check_overlap({c.name: gains[c.name] for c in controls if c.member == member}, "controls")

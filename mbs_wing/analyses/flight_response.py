@@ -223,8 +223,7 @@ def check(case, name, settings):
         raise InputError(where, "needs an input: a [gust], [control], [controls.<name>] or [thrust] table")
     if settings["gust"] is not None:
         check_gust(settings["gust"], f"{where}.gust")
-        half = "root.symmetric_half" if case.data["root"].get("symmetric_half") else \
-            "aero.mirror_plane 'xz'" if case.data["aero"]["mirror_plane"] == "xz" else None
+        half = case.half_model_field()
         if settings["gust"]["direction"] == "lateral" and half:
             raise InputError(f"{where}.gust.direction", f"a lateral gust is antisymmetric: a half model ({half}) "
                              f"cannot fly it; give the analysis full_span = true or a full-span case")

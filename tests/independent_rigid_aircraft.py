@@ -139,7 +139,8 @@ def _upper(vals, vecs):
 def longitudinal_modes(A_lon):
     """{'phugoid': Mode, 'short_period': Mode}: of the two oscillatory pairs, the lower natural
     frequency is the phugoid. If the short period has split into two real roots, 'short_period'
-    is a list of both (the phugoid then is the complex pair)."""
+    is a list of both (the phugoid then is the complex pair); with four real roots both are
+    lists, the phugoid the two slower ones."""
     vals, vecs = np.linalg.eig(A_lon)
     modes = _upper(vals, vecs)
     osc = sorted([m for m in modes if abs(m.eigenvalue.imag) > 1e-12], key=lambda m: m.wn)
@@ -148,6 +149,9 @@ def longitudinal_modes(A_lon):
         return {"phugoid": osc[0], "short_period": osc[1]}
     if len(osc) == 1 and len(real) == 2:
         return {"phugoid": osc[0], "short_period": sorted(real, key=lambda m: m.eigenvalue.real)}
+    if len(real) == 4:
+        real = sorted(real, key=lambda m: abs(m.eigenvalue))
+        return {"phugoid": real[:2], "short_period": real[2:]}
     raise ValueError(f"longitudinal roots not of the classical form: {vals}")
 
 

@@ -128,14 +128,15 @@ def mass_properties(raw, nodes, C):
     return mass, r_cm, J, drags
 
 
-def trim(raw, u0, g):
+def trim(raw, u0, g, aircraft=StripRigidAircraft):
     """Level flight: (alpha0, flap, thrust per propeller) with zero force and pitching moment about
-    the centre of mass; 5 propellers along -x_G on the reference axis (z_G = 0: the flat part)."""
+    the centre of mass; 5 propellers along -x_G on the reference axis (z_G = 0: the flat part).
+    aircraft: the class of the aerodynamic model (StripRigidAircraft's constructor and loads_G)."""
     props = 5
 
     def residual(x):
         alpha, flap, thrust = x
-        ac = StripRigidAircraft(raw, u0, alpha, flap)
+        ac = aircraft(raw, u0, alpha, flap)
         F, M = ac.loads_G(np.zeros(3), np.zeros(3), u0 * np.array([np.cos(alpha), 0.0, np.sin(alpha)]))
         F = F + ac.mass * g * np.array([np.sin(alpha), 0.0, -np.cos(alpha)]) + props * thrust * np.array([-1.0, 0, 0])
         M = M + np.cross(np.array([0.0, 0.0, 0.0]) - ac.r_cm, props * thrust * np.array([-1.0, 0, 0]))

@@ -248,8 +248,10 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
         V_air = coupling.flow.velocity_G
         onset = V_air[None, :] - frames.v_G[j] - np.cross(frames.omega_G[j], lat.colloc_G - frames.r_G[j])
         deflections = {c.name: float(flap_deflection[c.strips[0]]) for c in surfaces} or None
-        res = solve_steady(lat, onset, coupling.flow.density, wake_direction=V_air / np.linalg.norm(V_air),
-                           deflections=deflections)
+        # the wake trails along the mean relative wind (solve_steady's default: the mean onset at
+        # the collocation points), the air velocity of a wing at rest: a yawed or pitched aircraft
+        # flying on in its new direction sees the same flow and wake (a neutral heading)
+        res = solve_steady(lat, onset, coupling.flow.density, deflections=deflections)
         loads = res.strip_loads()
         F = loads.force_G.copy()
         if induced_drag == "trefftz":

@@ -225,19 +225,19 @@ def test_helios_full_span_trim_equals_the_half_model(helios):
     assert _trim_error(helios) < 1e-6
 
 
-@pytest.mark.xfail(strict=True, reason="half vs full longitudinal modes differ by 3e-5 (short period) to 1e-5 "
-                   "(phugoid): Exudyn's forward-difference Jacobians (relative step 1e-7) move the half model's own "
-                   "eigenvalues by 2.4e-5 when the step is 1e-9; the two meshes have different round-off")
 def test_helios_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios):
+    # acceptance 1e-6; measured 4.0e-7 (phugoid), 3e-8 (short period): the flight modes are solved in
+    # exact rigid-body / elastic coordinates (FreeFlight.flight_modes), whose result does not depend
+    # on the shift or the mesh's round-off as the nodal coordinates' did (3e-5)
     assert _longitudinal_error(helios) < 1e-6
 
 
 def test_helios_full_span_longitudinal_modes_regression(helios):
     half, full = helios
-    # measured 3.2e-5 (short period), 9e-6 (phugoid), at most 4e-5 over the listed modes; tolerance 1.5e-4
-    assert _longitudinal_error(helios) < 1.5e-4
+    # measured 4.0e-7 (phugoid), 3e-8 (short period); tolerance 1.5e-6
+    assert _longitudinal_error(helios) < 1.5e-6
     for key in ("phugoid", "short_period"):
-        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1.5e-4
+        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1.5e-6
     assert full["modes"]["phugoid"] == full["phugoid"]
     assert half["modes"].keys() == {"phugoid", "short_period"}
     assert {"roll", "spiral", "dutch_roll"} <= full["modes"].keys()

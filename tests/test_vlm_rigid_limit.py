@@ -69,6 +69,9 @@ class VLMCorrectedAircraft(StripRigidAircraft):
         return F_total, M_total
 
 
+pytestmark = pytest.mark.slow       # the VLM trim and linearisation: about 40-70 s
+
+
 @pytest.fixture(scope="module")
 def independent():
     raw = tomllib.loads(CASE.read_text())
@@ -121,49 +124,32 @@ def _error(independent, stiffened, mode, model="quasi_steady"):
     return max(np.min(np.abs(eig - lam)) / abs(lam) for lam in _roots(independent)[mode])
 
 
-pytestmark = pytest.mark.slow       # the VLM trim and linearisation: about 70 s
-
-
 def test_independent_and_stiffened_vlm_trims_agree(independent, stiffened):
-    # measured alpha 2.3e-4, flap 6.7e-4, thrust 5e-5; tolerance 2e-3
+    # measured alpha 9e-5, flap 4.1e-4, thrust 2e-5; tolerance 2e-3
     for key in ("alpha", "flap", "thrust"):
         assert stiffened["trim"][key] == pytest.approx(independent[key], rel=2e-3)
 
 
 # The project's quasi-steady linearisation (CoupledLinearSystem.quasi_steady: the nonlinear steady
-# lattice's derivatives, no wake states) against the independent stability-derivative model.
-# Measured at stiffness x 1e4: roll subsidence 1.3e-5, short period (two real roots, the worse)
-# 9.0e-4, Dutch roll 3.0e-3; tolerances a few times those.
-@pytest.mark.parametrize("mode, tolerance", [("roll", 1e-4), ("short_period", 3e-3), ("dutch_roll", 1e-2)])
-def test_vlm_rigid_limit_flight_modes_within_1_percent(independent, stiffened, mode, tolerance):
-    assert _error(independent, stiffened, mode) < tolerance
+# lattice's derivatives, no wake states) against the independent stability-derivative model
+# (acceptance: within 1 %). Measured at stiffness x 1e4: phugoid (two real roots, 0.104 and
+# -0.273 1/s: the aircraft is nearly neutral in pitch, M_w = 1.5 N s/m) 1.9e-4, short period (two
+# real roots, -4.30 and -10.17 1/s) 5.3e-5, roll subsidence 1.3e-5, spiral 2.0e-3, Dutch roll
+# 5.1e-4; tolerances a few times those.
+TOLERANCE = {"phugoid": 1e-3, "short_period": 3e-4, "roll": 1e-4, "spiral": 5e-3, "dutch_roll": 2e-3}
 
 
-VLM_MISS = ("the VLM aircraft is nearly neutral in pitch (M_w = 1.5 N s/m against Z_w = -7465 N s/m: the aerodynamic "
-            "centre 0.2 mm behind the centre of mass) and its phugoid is two real roots (0.104 and -0.273 1/s) "
-            "that follow M_w closely; the project's pitching moment per angle of attack differs from the independent "
-            "lattice model's by 37 N m/rad (0.4 mm of aerodynamic centre, at x 1e3 as at x 1e4: not the elastic wing), "
-            "which is the whole phugoid difference (the independent model with M_w - 3 N s/m gives the project's "
-            "roots); the spiral (1.02 %) is probably the lateral side of the same unexplained difference")
-
-
-@pytest.mark.xfail(strict=True, reason=VLM_MISS)
-@pytest.mark.parametrize("mode", ["phugoid", "spiral"])
-def test_vlm_rigid_limit_slow_modes_within_1_percent(independent, stiffened, mode):
-    assert _error(independent, stiffened, mode) < 0.01
-
-
-def test_vlm_rigid_limit_slow_modes_regression(independent, stiffened):
-    # measured: phugoid 4.3 % (the unstable root 0.0992 against 0.1036 1/s), spiral 1.02 %
-    assert _error(independent, stiffened, "phugoid") < 0.08
-    assert _error(independent, stiffened, "spiral") < 0.02
+@pytest.mark.parametrize("mode", list(TOLERANCE))
+def test_vlm_rigid_limit_flight_modes_within_1_percent(independent, stiffened, mode):
+    assert _error(independent, stiffened, mode) < TOLERANCE[mode]
 
 
 def test_vlm_unsteady_slow_lateral_modes_near_the_quasi_steady_model(independent, stiffened):
     # the linearisation with the wake states (the case's 20-chord wake): the slow lateral roots
-    # (|lambda| c / 2V < 0.02) stay near the quasi-steady model; measured Dutch roll 0.44 %, spiral
-    # 1.6 %. The roll subsidence (-8.9 1/s: |lambda| c / 2V = 0.9), the short period (-4.3, -10.2 1/s)
-    # and the phugoid pair (sensitive to M_w, see VLM_MISS) are not quasi-steady on this aircraft:
-    # the wake's lag turns the roll into -2.07 +- 0.85i 1/s.
+    # (|lambda| c / 2V < 0.02) stay near the quasi-steady model; measured Dutch roll 0.52 %, spiral
+    # 0.62 %. The roll subsidence (-8.9 1/s: |lambda| c / 2V = 0.9) and the short period (-4.3,
+    # -10.2 1/s) are not quasi-steady on this aircraft (the wake's lag turns the roll into
+    # -2.07 +- 0.85i 1/s), nor is the phugoid pair, which follows the small M_w closely (25 %).
     assert _error(independent, stiffened, "dutch_roll", "unsteady") < 0.015
-    assert _error(independent, stiffened, "spiral", "unsteady") < 0.05
+    assert _error(independent, stiffened, "spiral", "unsteady") < 0.02
+

@@ -253,23 +253,32 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
         # flying on in its new direction sees the same flow and wake (a neutral heading)
         res = solve_steady(lat, onset, coupling.flow.density, deflections=deflections)
         loads = res.strip_loads()
+        # every load of a strip acts on the lattice's strip (its reference point lat.strip_ref_G)
+        # and is returned about the element's chord midpoint, where Exudyn applies it: the
+        # generalised forces of a load on a beam element's marker at its middle are those of the
+        # straight chord midpoint, while frames.r_G (the SE(3)-interpolated middle) lies off it
+        # where the element's end frames differ (a kink: 2.7 cm for 10 deg and 2.4 m elements)
+        nodes = model.node_positions(member)
+        offset = lat.strip_ref_G - 0.5 * (nodes[:-1] + nodes[1:])
+        V_strip = V_rel - np.cross(frames.omega_G, lat.strip_ref_G - frames.r_G)
         F = loads.force_G.copy()
         if induced_drag == "trefftz":
             # along the mean relative wind (the Trefftz plane of the solution), not the air
             # velocity: the lift tilts with the relative wind when the aircraft moves
             e_V = res.v_ref_G / np.linalg.norm(res.v_ref_G)
             F += (res.induced_drag_trefftz_strips - F @ e_V)[:, None] * e_V
-        M = loads.moment_G + np.cross(lat.strip_ref_G - frames.r_G, loads.force_G)
+        M = loads.moment_G
         if cd0:
             n, c = frames.normal_G, frames.chord_G
-            v_in = np.einsum("ij,ij->i", V_rel, c)[:, None] * c + np.einsum("ij,ij->i", V_rel, n)[:, None] * n
+            v_in = np.einsum("ij,ij->i", V_strip, c)[:, None] * c + np.einsum("ij,ij->i", V_strip, n)[:, None] * n
             speed = np.linalg.norm(v_in, axis=1)
             F += (0.5 * coupling.flow.density * speed * chord_strip * cd0 * lat.strip_width)[:, None] * v_in
         if theory is not None:
-            extra = theory.at_geometry(frames.r_G, frames.chord_G, frames.normal_G).airfoil_increments(
-                V_rel, coupling.flow.density, flap_deflection)
+            extra = theory.at_geometry(lat.strip_ref_G, frames.chord_G, frames.normal_G).airfoil_increments(
+                V_strip, coupling.flow.density, flap_deflection)
             F += extra.force_G
-            M += extra.moment_G
+            M = M + extra.moment_G
+        M = M + np.cross(offset, F)
         return F, M
 
     return steady

@@ -96,7 +96,9 @@ class BoundSegments:
     mid_G, dl_G (G,3); plus/minus (G,) panel index whose circulation enters the net segment
     circulation with +1 / -1 (or -1 for none); strip (G,2) and strip_w (G,2) strip indices and
     weights (chordwise segments between two strips are shared half/half); panel (G,2),
-    panel_w (G,2) likewise; spanwise (G,) bool; surf (G,) surface index; kj (G,2) grid indices.
+    panel_w (G,2) likewise; spanwise (G,) bool; surf (G,) surface index; kj (G,2) grid indices;
+    joined (J,2) the pairs of chordwise segments that are one vortex line where two surfaces are
+    joined (bound_segments).
     """
     mid_G: np.ndarray
     dl_G: np.ndarray
@@ -109,6 +111,7 @@ class BoundSegments:
     spanwise: np.ndarray
     surf: np.ndarray
     kj: np.ndarray
+    joined: np.ndarray = None   # (J, 2) pairs of coinciding chordwise segments of joined surfaces
 
     def net_gamma(self, gamma):
         g = np.zeros(self.plus.shape[0])
@@ -119,9 +122,51 @@ class BoundSegments:
         return g
 
 
+def joined_edges(lattice: Lattice):
+    """Groups of surface ends joined to each other: lists of (surface, end) (end 0 the first ring
+    column in +e_span order, 1 the last) whose ring columns coincide point by point (within 1e-6
+    of the lattice's size), i.e. surfaces meeting at a shared station with the same chordwise
+    panels (a wing split into members, a fin under a T-tail's two halves)."""
+    columns = [(si, end, s.ring_grid_G[:, -end]) for si, s in enumerate(lattice.surfaces) for end in (0, 1)]
+    scale = max([1.0] + [float(np.abs(s.ring_grid_G).max()) for s in lattice.surfaces])
+    groups, grouped = [], set()
+    for a, (sa, ea, ca) in enumerate(columns):
+        if a in grouped:
+            continue
+        members = [b for b, (sb, _, cb) in enumerate(columns) if b > a and b not in grouped and sb != sa
+                   and cb.shape == ca.shape and np.abs(cb - ca).max() <= 1e-6 * scale]
+        if members:
+            grouped.update(members)
+            groups.append([(sa, ea)] + [columns[b][:2] for b in members])
+    return groups
+
+
+def _junction_pairs(lattice, groups, end_strip):
+    """Disjoint pairs of joined ends that continue each other: the two ends of a group of two;
+    in a larger group (a T junction: a fin under the two halves of a tail plane) greedily the
+    pairs whose end strips' normals are the most nearly (anti)parallel, the rest unpaired."""
+    pairs = []
+    for group in groups:
+        n = [lattice.strip_e_normal_G[end_strip[e]] for e in group]
+        ranked = sorted(((-abs(float(n[i] @ n[j])), i, j) for i in range(len(group))
+                         for j in range(i + 1, len(group))))
+        used = set()
+        for _, i, j in ranked:
+            if i not in used and j not in used:
+                used.update((i, j))
+                pairs.append((group[i], group[j]))
+    return pairs
+
+
 def bound_segments(lattice: Lattice) -> BoundSegments:
-    """Spanwise (rows 0..M-1) and chordwise bound segments of every surface."""
+    """Spanwise (rows 0..M-1) and chordwise bound segments of every surface. A chordwise segment
+    between two strips is shared half / half between them; where surfaces are joined
+    (joined_edges) their coinciding end segments are one vortex line whose force is shared
+    half / half by the two end strips (and panels), as the segment between two strips of
+    one surface is (a split wing's loads are the one-surface wing's; _junction_pairs)."""
     mids, dls, plus, minus, strip, sw, panel, pw, span, surf, kj = ([] for _ in range(11))
+    end_legs = {}    # (surface, end) -> (segment indices (M,), end strip, end panels (M,))
+    n_seg = 0
     for si, s in enumerate(lattice.surfaces):
         M, Ns, off = s.n_chordwise, s.n_spanwise, s.panel_offset
         g = s.ring_grid_G
@@ -177,8 +222,22 @@ def bound_segments(lattice: Lattice) -> BoundSegments:
         surf.append(np.full(M * (Ns + 1), si))
         kk, jj = np.meshgrid(np.arange(M), np.arange(Ns + 1), indexing="ij")
         kj.append(np.stack([kk.reshape(-1), jj.reshape(-1)], 1))
+        legs = n_seg + M * Ns + np.arange(M) * (Ns + 1)
+        end_legs[si, 0] = (legs, col_strip[0], off + np.arange(M) * Ns)
+        end_legs[si, 1] = (legs + Ns, col_strip[-1], off + np.arange(M) * Ns + Ns - 1)
+        n_seg += M * Ns + M * (Ns + 1)
     cat = np.concatenate
     plus_a, minus_a, mid_a = cat(plus), cat(minus), np.vstack(mids)
+    strip_a, sw_a, panel_a, pw_a = np.vstack(strip), np.vstack(sw), np.vstack(panel), np.vstack(pw)
+    joined = []
+    for a, b in _junction_pairs(lattice, joined_edges(lattice), {e: v[1] for e, v in end_legs.items()}):
+        (legs_a, strip_a0, panels_a), (legs_b, strip_b0, panels_b) = end_legs[a], end_legs[b]
+        joined.append(np.column_stack([legs_a, legs_b]))
+        for legs in (legs_a, legs_b):
+            strip_a[legs] = (strip_a0, strip_b0)
+            sw_a[legs] = 0.5
+            panel_a[legs] = np.column_stack([panels_a, panels_b])
+            pw_a[legs] = 0.5
     if lattice.mirror_plane == "xz":
         # chordwise segments in the symmetry plane cancel with their images (zero net
         # circulation): no bound force on them
@@ -189,9 +248,10 @@ def bound_segments(lattice: Lattice) -> BoundSegments:
         plus_a[onplane] = -1
         minus_a[onplane] = -1
     return BoundSegments(mid_G=mid_a, dl_G=np.vstack(dls), plus=plus_a,
-                         minus=minus_a, strip=np.vstack(strip), strip_w=np.vstack(sw),
-                         panel=np.vstack(panel), panel_w=np.vstack(pw), spanwise=cat(span),
-                         surf=cat(surf), kj=np.vstack(kj))
+                         minus=minus_a, strip=strip_a, strip_w=sw_a,
+                         panel=panel_a, panel_w=pw_a, spanwise=cat(span),
+                         surf=cat(surf), kj=np.vstack(kj),
+                         joined=np.vstack(joined) if joined else np.zeros((0, 2), int))
 
 
 def aggregate_strip_loads(lattice: Lattice, seg: BoundSegments, seg_force_G):
@@ -386,6 +446,8 @@ class SteadyVLM:
                     cnt[ok] += 1
             out[~sp] = acc / cnt[:, None]
             v[np.nonzero(sel)[0]] = out
+        # a joined pair is one vortex line: the mean over the spanwise mids on both sides
+        v[seg.joined] = v[seg.joined].mean(axis=1, keepdims=True)
         return v
 
     @limited

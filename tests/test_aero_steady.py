@@ -270,3 +270,74 @@ def test_trefftz_drag_per_strip_follows_the_elliptic_loading():
     inner = np.abs(y) < 0.35 * 8.0
     ratio = d[inner] / lift[inner]
     np.testing.assert_allclose(ratio, co["CL"] / (np.pi * 8), rtol=0.03)
+
+
+def _arc_stations(n, radius=12.0, span_angle=0.6):
+    """Stations of a wing bent upward on a circular arc in the yz plane (a deformed wing: the
+    normal turns with the arc), chord 1 m along +x, reference axis at 40 % chord."""
+    phi = np.linspace(0.0, span_angle, n + 1)
+    r = np.column_stack([np.zeros_like(phi), radius * np.sin(phi), radius * (1 - np.cos(phi))])
+    e_n = np.column_stack([np.zeros_like(phi), -np.sin(phi), np.cos(phi)])
+    return r, np.tile([1.0, 0.0, 0.0], (n + 1, 1)), e_n, np.ones(n + 1), np.full(n + 1, 0.4)
+
+
+@pytest.mark.parametrize("mirror", [None, "xz"])
+def test_curved_wing_split_into_joined_surfaces_has_the_one_surface_loads(mirror):
+    """A curved wing as one surface and as two surfaces joined at a station (coinciding edges):
+    the steady strip loads (Kutta-Joukowski with induced velocities) and the linear section-load
+    gain equal the one-surface lattice's, since the chordwise vortex segments at the junction are
+    one vortex line shared by the two end strips. On a curved wing these segments carry a normal
+    force (rho Gamma V x dl has a component along the tilted normals): kept one-sided, the end
+    strips' normal forces were off by 0.42 % of the largest. Independent reference: the same
+    lattice as one surface. Measured 9.6e-15 of the largest force; tolerance 1e-12."""
+    from aero.vlm_steady_gain import steady_normalwash_gain
+    from aero.vlm_steady import joined_edges
+    st = _arc_stations(8)
+    one = build_lattice_from_sections(*st, 3, mirror_plane=mirror, tip_inset=0.25)
+    two = build_lattice_from_sections(*[[a[:4], a[3:]] for a in st], 3, mirror_plane=mirror, tip_inset=0.25,
+                                      name=["inner", "outer"])
+    assert joined_edges(two) == [[(0, 1), (1, 0)]]
+    panels = np.arange(3 * 8).reshape(3, 8)
+    order = np.concatenate([panels[:, :3].ravel(), panels[:, 3:].ravel()])   # one's panels in two's order
+    np.testing.assert_allclose(two.colloc_G, one.colloc_G[order], rtol=0, atol=1e-14)
+    loads = [solve_steady(lat, V_ALPHA * 30.0, 1.2).strip_loads() for lat in (one, two)]
+    scale = np.abs(loads[0].force_G).max()
+    np.testing.assert_allclose(loads[1].force_G, loads[0].force_G, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(loads[1].moment_G, loads[0].moment_G, rtol=0, atol=1e-12 * scale)
+    gains = [steady_normalwash_gain(one, V_ALPHA)[:, order], steady_normalwash_gain(two, V_ALPHA)]
+    np.testing.assert_allclose(gains[1], gains[0], rtol=0, atol=1e-12 * np.abs(gains[0]).max())
+
+
+def test_t_junction_pairs_the_two_tail_halves():
+    """A fin (xz plane) under a tail plane made of two halves, all three meeting at the fin tip's
+    chord line: the tail halves (parallel normals) share their junction segments as one surface
+    does, the fin keeps its own. Reference: the tail plane as one surface on the same fin, in a
+    sideslipping flow (the fin loaded). Tolerance 1e-12 of the largest strip force (round-off)."""
+    from aero.vlm_steady import bound_segments, joined_edges
+    n = 4
+    z = np.linspace(0.0, 2.0, n + 1)
+    fin = (np.column_stack([np.zeros_like(z), np.zeros_like(z), z]), np.tile([1.0, 0, 0], (n + 1, 1)),
+           np.tile([0, -1.0, 0], (n + 1, 1)), np.ones(n + 1), np.full(n + 1, 0.4))
+    y = np.linspace(0.0, 2.0, n + 1)
+
+    def half(sign):
+        return (np.column_stack([np.zeros_like(y), sign * y, np.full_like(y, 2.0)]), np.tile([1.0, 0, 0], (n + 1, 1)),
+                np.tile([0, 0, sign * 1.0], (n + 1, 1)), np.ones(n + 1), np.full(n + 1, 0.4))
+    y_full = np.linspace(-2.0, 2.0, 2 * n + 1)
+    tail = (np.column_stack([np.zeros_like(y_full), y_full, np.full_like(y_full, 2.0)]),
+            np.tile([1.0, 0, 0], (2 * n + 1, 1)), np.tile([0, 0, 1.0], (2 * n + 1, 1)), np.ones(2 * n + 1),
+            np.full(2 * n + 1, 0.4))
+    # no tip inset: the fin's tip is joined in one lattice and free in the other
+    three = build_lattice_from_sections(*[list(a) for a in zip(fin, half(1.0), half(-1.0))], 2,
+                                        name=["fin", "right", "left"], tip_inset=0.0)
+    two = build_lattice_from_sections(*[list(a) for a in zip(fin, tail)], 2, name=["fin", "tail"], tip_inset=0.0)
+    assert sorted(map(sorted, joined_edges(three))) == [[(0, 1), (1, 0), (2, 0)]]
+    seg = bound_segments(three)
+    assert seg.joined.shape == (2, 2)   # the two chordwise rows of the tail halves' root segments
+    assert set(three.strip_surface[seg.strip[seg.joined[:, 0]].ravel()]) == {1, 2}
+    V = np.array([30.0, 2.0, 1.0])   # with sideslip: the fin and the junction segments load
+    f3 = solve_steady(three, V, 1.2).strip_loads().force_G
+    f2 = solve_steady(two, V, 1.2).strip_loads().force_G
+    # strips: fin 0-3; right half 4-7 (root first); left half 8-11 (root first) vs tail 4-11 (left tip first)
+    tail_order = np.r_[np.arange(4), 4 + 4 + np.arange(4), 4 + np.arange(4)[::-1]]
+    np.testing.assert_allclose(f3, f2[tail_order], rtol=0, atol=1e-12 * np.abs(f2).max())

@@ -328,20 +328,24 @@ def test_overlapping_surfaces_in_one_lattice_are_refused_naming_the_field():
     assert e.value.field == "aero.surfaces"
 
 
-def test_split_wing_in_one_lattice_equals_the_one_member_wing_vlm():
-    """The split wing (two joined members, two surfaces of one lattice, VLM on the reference
-    geometry) against the one-member wing: static tip deflection at 3 deg, 25 m/s and the coupled
-    oscillatory eigenvalues (above 1 rad/s, 27 with the wake modes) about it. Measured: tip 1.0e-11,
-    eigenvalues 1.0e-6 relative at worst (a wake mode; 1.2e-7 of the largest); tolerance 1e-6 / 1e-5. (Under the 'deformed' rule the two lattices differ at the
-    junction: each surface takes its end stations' span direction one-sided, so a curved wing's
-    lattice kinks there; 3e-4 on the tip deflection of this case.)"""
+@pytest.mark.parametrize("geometry", ["reference", "deformed"])
+def test_split_wing_in_one_lattice_equals_the_one_member_wing_vlm(geometry):
+    """The split wing (two joined members, two surfaces of one lattice, VLM) against the
+    one-member wing on the reference geometry and under the 'deformed' rule (the lattice rebuilt
+    on the curved wing, where the chordwise vortex segments at the junction carry a normal-force
+    share): static tip deflection at 3 deg, 25 m/s and the coupled oscillatory eigenvalues (above
+    1 rad/s, 27 / 28 with the wake modes) about it. Measured: tip 1.1e-11 (reference) / 1.5e-13
+    (deformed) relative, the static solver's tolerance 1e-10; eigenvalues 1.0e-6 / 3.8e-6 relative
+    at worst (wake modes, whose balanced wake reductions differ with the panel order; the
+    structural ones 2.8e-7); tolerance 1e-10 / 1e-5. (Before the junction's segments were shared
+    between the two end strips, the deformed split wing's tip differed by 3.0e-4.)"""
     import scipy.linalg as sl
 
     def solve(model, members):
         several = len(members) > 1
         operator = make_operator(model, members if several else members[0], "vlm", [1.0] * len(members) if several
                                  else 1.0, [0.5] * len(members) if several else 0.5, n_chordwise=2,
-                                 mirror_plane="xz", geometry="reference", wake_length_chords=10.0)
+                                 mirror_plane="xz", geometry=geometry, wake_length_chords=10.0)
         cp = AeroCoupling(model, members if several else members[0], flow_at(25.0, 3.0), operator)
         state = static_aeroelastic(cp, StaticSettings(n_steps=5, relative_tolerance=1e-10)).state
         lam = sl.eigvals(*(lambda s: (s.A, s.E))(linearise_coupled(cp, state)))
@@ -349,6 +353,6 @@ def test_split_wing_in_one_lattice_equals_the_one_member_wing_vlm():
         return model.tip_displacement(members[-1]), np.sort_complex(lam)
     tip1, lam1 = solve(one_member_wing(), ["wing"])
     tip2, lam2 = solve(two_member_wing(), ["inner", "outer"])
-    np.testing.assert_allclose(tip2, tip1, rtol=0, atol=1e-6 * np.linalg.norm(tip1))
+    np.testing.assert_allclose(tip2, tip1, rtol=0, atol=1e-10 * np.linalg.norm(tip1))
     assert lam1.size == lam2.size >= 4
     np.testing.assert_allclose(lam2, lam1, rtol=1e-5)

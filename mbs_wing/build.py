@@ -19,6 +19,7 @@ import numpy as np
 
 from aero.atmosphere import eas_to_tas, isa, prandtl_glauert_factor
 from aero.errors import AeroInputError
+from aero.interface import SectionFrames
 from aero.section_polar import SectionPolar
 from aero.strip import StripTheory
 from aero.vlm_unsteady import WakeSettings, wake_edges
@@ -29,6 +30,7 @@ from .physics.aero_coupling import AeroCoupling, FlowCondition
 from .physics.aero_models import (StripSettings, VLMSettings, make_operator, nonlinear_strip_model, stacked_operator,
                                   downwash_mixing,
                                   nonlinear_vlm_model)
+from .physics.aero_geometry import describe_contact, edge_points, surface_contact
 from .physics.controls import ControlSurface, check_overlap, strip_gains
 from .physics.flight import FreeFlight, PointDrag, Propulsor, TrimSettings
 from .physics.geometry import ArcSegment, StraightSegment, discretise_axis
@@ -324,6 +326,7 @@ class Case:
         case.check_arc_lengths()
         case.check_controls()
         case.check_attachments()
+        case.check_surfaces()
         if case.has_aero:
             check_strip_settings(case.aero_spec().strip)
         case.check_closed_form_references()
@@ -513,6 +516,32 @@ class Case:
                                      f"{settings['type']!r}")
 
     # ------------------------------------------------------------------ metadata
+    def check_surfaces(self):
+        """The lifting surfaces (the [aero] member and each [aero.surfaces.<name>]) neither cross
+        nor overlap each other in the undeformed lattice, nor meet at a station with their chords
+        the other way; with mirror_plane 'xz' not their mirror images either
+        (aero_geometry.surface_contact: sharing a station line at a junction is allowed).
+        InputError naming the later surface's table (aero.member for the [aero] member and its
+        image)."""
+        aero = self.data.get("aero")
+        if not aero or (not aero["surfaces"] and aero["mirror_plane"] != "xz"):
+            return
+        spec = self.aero_spec()
+        axes = self.member_axes()
+        surfaces = [("aero.member", f"the [aero] surface (member {spec.member!r})", spec)] + [
+            (f"aero.surfaces.{sf.name}", f"surface {sf.name!r} (member {sf.member!r})", sf) for sf in spec.surfaces]
+        le, te = [], []
+        for _, _, surface in surfaces:
+            axis = axes[surface.member]
+            chord, ref = surface.distribution(axis.s)
+            edges = edge_points(SectionFrames.from_rotations(axis.r_G, axis.C_GS, chord, ref))
+            le.append(edges[0])
+            te.append(edges[1])
+        contact = surface_contact(le, te, aero["mirror_plane"] if aero["mirror_plane"] == "xz" else None)
+        if contact is not None:
+            k, line = describe_contact(contact, [label for _, label, _ in surfaces])
+            raise InputError(surfaces[k][0], line)
+
     def fingerprint(self, analysis, settings, version):
         """Hash (16 hex digits) of everything an analysis' results depend on: the model, aero and
         flight tables (not the metadata or references), its effective settings and the package

@@ -8,6 +8,7 @@ import tomllib
 import numpy as np
 import pytest
 
+from conftest import apply_overrides
 from mbs_wing.errors import InputError
 from mbs_wing.physics.laminate import Laminate, OrthotropicMaterial
 from mbs_wing.physics.thin_walled import thin_walled_section
@@ -121,17 +122,6 @@ def test_orientation_rotates_plies_and_lamination_parameters():
     assert np.all(np.abs(rotated - expected) <= 1e-10 * scale)
 
 
-def _set(d, path, value):
-    node = d
-    keys = path.split(".")
-    for k in keys[:-1]:
-        node = node[int(k)] if k.isdigit() else node[k]
-    if value is None:
-        del node[keys[-1]]
-    else:
-        node[keys[-1]] = value
-
-
 @pytest.mark.parametrize("path, value, field, message", [
     ("laminates.skin.ply_thickness", 0.0, "laminates.skin.ply_thickness", "must be > 0"),
     ("laminates.skin.ply_thickness", [0.5e-3, -1e-3], "laminates.skin.ply_thickness[1]", "must be > 0"),
@@ -158,7 +148,7 @@ def _set(d, path, value):
 ])
 def test_bad_input_names_the_field(path, value, field, message):
     d = document()
-    _set(d, path, value)
+    apply_overrides(d, {path: value})
     text = error_of(d)
     assert text.startswith(field + ":"), text
     assert message in text, text

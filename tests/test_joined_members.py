@@ -18,6 +18,7 @@ from mbs_wing.pipeline import validate_case
 
 sys.path.insert(0, str(Path(__file__).parent))
 import independent_beam_fe as fe  # noqa: E402
+from conftest import apply_overrides  # noqa: E402
 
 SECTION = dict(EA=1.0e8, GA_chord=1.0e7, GA_flat=1.0e7, GJ=1.0e4, EI_flat=2.0e4, EI_chord=4.0e5,
                mass_per_length=0.75, inertia_x=0.1, inertia_flat=0.01, inertia_chord=0.02)
@@ -49,17 +50,7 @@ type = "modes"
 
 
 def l_frame(**changes):
-    raw = tomllib.loads(L_FRAME)
-    for path, value in changes.items():
-        table = raw
-        *head, key = path.split(".")
-        for k in head:
-            table = table[k]
-        if value is None:
-            table.pop(key)
-        else:
-            table[key] = value
-    return validate_case(raw, name="l_frame")
+    return validate_case(apply_overrides(tomllib.loads(L_FRAME), changes), name="l_frame")
 
 
 def section_matrices():

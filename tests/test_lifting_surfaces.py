@@ -3,10 +3,13 @@
 Expected numbers come from outside the code under test: the same wing built as one member (no
 joints, no surfaces: the long-verified single-member path), and closed-form strip theory for a
 stiff wing with a separate tail plane."""
+import tomllib
 from dataclasses import replace
 
 import numpy as np
 import pytest
+
+from conftest import apply_overrides
 
 from mbs_wing.physics.sections import Section
 from mbs_wing.physics.geometry import StraightSegment
@@ -16,6 +19,7 @@ from mbs_wing.physics.aeroelastic import static_aeroelastic, linearise_coupled
 from mbs_wing.physics.aero_models import make_operator, stacked_operator
 from mbs_wing.physics.static import StaticSettings
 from mbs_wing.physics.stability import sweep
+from mbs_wing.pipeline import validate_case
 
 # Patil, Hodges & Cesnik 2001 wing: half span 16 m, chord 1 m, reference axis at 50 % chord
 PATIL = dict(GJ=1.0e4, EI_flat=2.0e4, EI_chord=4.0e6, mass_per_length=0.75, inertia_x=0.1)
@@ -181,16 +185,7 @@ type = "modes"
 
 
 def wing_tail(**changes):
-    import tomllib
-    from mbs_wing.pipeline import validate_case
-    raw = tomllib.loads(WING_TAIL)
-    for path, value in changes.items():
-        table = raw
-        *head, key = path.split(".")
-        for k in head:
-            table = table[k]
-        table[key] = value
-    return validate_case(raw, name="wing_tail")
+    return validate_case(apply_overrides(tomllib.loads(WING_TAIL), changes), name="wing_tail")
 
 
 def test_case_wing_and_tail_surface_with_downwash_against_closed_form():
@@ -229,8 +224,6 @@ def test_bad_surfaces_name_the_field(changes, field):
 
 def test_two_surfaces_on_one_member_name_the_field():
     from mbs_wing.errors import InputError
-    import tomllib
-    from mbs_wing.pipeline import validate_case
     raw = tomllib.loads(WING_TAIL)
     raw["aero"]["surfaces"]["stabiliser"] = dict(raw["aero"]["surfaces"]["tail"])
     with pytest.raises(InputError) as e:

@@ -451,30 +451,231 @@ class SurfacesGeometry:
             p.check_folds(s, where)
 
 
-def check_surface_overlap(sections, members, where="aero.surfaces"):
-    """InputError naming the second surface's member when two surfaces' lattices overlap: a strip
-    centre (mid leading / trailing edge) of one lies inside a strip of the other, in that strip's
-    plane (within 1e-3 of its mean chord off it)."""
-    def strips(s):
-        le, te = edge_points(s)
-        return le[:-1], le[1:], te[:-1], te[1:]
-    for i in range(len(sections)):
-        for j in range(len(sections)):
-            if i == j:
+# ------------------------------------------------------------------ surfaces meeting in the lattice
+def _strip_triangles(le, te):
+    """(2(n-1), 3, 3) triangles of the strips between n stations (leading / trailing edges (n, 3)):
+    strip k is [le_k, le_k+1, te_k+1] and [le_k, te_k+1, te_k] (rows 2k, 2k+1)."""
+    a = np.stack([le[:-1], le[1:], te[1:]], axis=1)
+    b = np.stack([le[:-1], te[1:], te[:-1]], axis=1)
+    return np.stack([a, b], axis=1).reshape(-1, 3, 3)
+
+
+def _strip_edges(le, te):
+    """(E, 2, 3) edges of the strips' triangles (leading and trailing edges, station chords,
+    diagonals) and (E,) the strip of each."""
+    n = le.shape[0] - 1
+    k = np.arange(n)
+    edges = np.concatenate([np.stack([le[:-1], le[1:]], 1), np.stack([te[:-1], te[1:]], 1),
+                            np.stack([le[:-1], te[:-1]], 1), np.stack([le[:-1], te[1:]], 1),
+                            np.stack([le[-1:], te[-1:]], 1)])
+    return edges, np.concatenate([k, k, k, k, [n - 1]])
+
+
+def _crossings(triangles, edges, margin):
+    """(T, E) True where edge e passes through the plane of triangle t strictly between its ends
+    (not within `margin`, relative, of either) at a point of the closed triangle (within `margin`
+    of its boundary); edges in the triangle's plane never (_coplanar_overlaps). An edge ending on
+    another surface (a junction) does not cross it: _vertex_crossings. Moeller-Trumbore, vectorised."""
+    A = triangles[:, None, 0]
+    e1, e2 = triangles[:, None, 1] - A, triangles[:, None, 2] - A
+    p0, d = edges[None, :, 0], edges[None, :, 1] - edges[None, :, 0]
+    pvec = cross(d, e2)
+    det = np.einsum("tek,tek->te", e1, pvec)
+    size = np.linalg.norm(d, axis=-1) * np.linalg.norm(e1, axis=-1) * np.linalg.norm(e2, axis=-1)
+    transverse = np.abs(det) > 1e-9 * size
+    det = np.where(transverse, det, 1.0)
+    tvec = p0 - A
+    u = np.einsum("tek,tek->te", tvec, pvec) / det
+    qvec = cross(tvec, e1)
+    v = np.einsum("tek,tek->te", d, qvec) / det
+    t = np.einsum("tek,tek->te", e2, qvec) / det
+    return transverse & (u >= -margin) & (v >= -margin) & (u + v <= 1 + margin) & (t > margin) & (t < 1 - margin)
+
+
+def _vertex_crossings(triangles, le, te, tolerance, margin):
+    """(T, V) True where station point v of a surface (le then te, V = 2n) lies on the closed
+    triangle t of another (within `tolerance`, m, of its plane) and the surface's strips around
+    it reach to both sides of that plane by more than `tolerance`: the surface passes through
+    the other there (ending at it, as at a junction, it reaches to one side only)."""
+    n = le.shape[0]
+    points = np.vstack([le, te])
+    k = np.arange(n)
+    up, down = np.minimum(k + 1, n - 1), np.maximum(k - 1, 0)
+    # neighbours of le_k and te_k: both points of the stations k - 1, k, k + 1
+    around = np.stack([down, up, n + down, n + up, n + k], axis=1)
+    around = np.vstack([around, np.stack([down, up, n + down, n + up, k], axis=1)])
+    A = triangles[:, 0]
+    e1, e2 = triangles[:, 1] - A, triangles[:, 2] - A
+    normal = cross(e1, e2)
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    w = points[None, :, :] - A[:, None, :]
+    dist = np.einsum("tvk,tk->tv", w, normal)
+    g11, g12, g22 = (np.einsum("tk,tk->t", a, b)[:, None] for a, b in ((e1, e1), (e1, e2), (e2, e2)))
+    r1, r2 = np.einsum("tvk,tk->tv", w, e1), np.einsum("tvk,tk->tv", w, e2)
+    det = g11 * g22 - g12 ** 2
+    u, v = (g22 * r1 - g12 * r2) / det, (g11 * r2 - g12 * r1) / det
+    on = (np.abs(dist) <= tolerance) & (u >= -margin) & (v >= -margin) & (u + v <= 1 + margin)
+    side = dist[:, around]    # (T, V, 5)
+    return on & (side.max(axis=2) > tolerance) & (side.min(axis=2) < -tolerance)
+
+
+def _coplanar_overlaps(ta, tb, tolerance):
+    """(Ta, Tb) True where triangle a and triangle b lie in one plane (within `tolerance`, m) and
+    their interiors overlap by more than `tolerance` (separating axes of their six edges: two
+    triangles sharing an edge touch, they do not overlap)."""
+    e1, e2 = ta[:, 1] - ta[:, 0], ta[:, 2] - ta[:, 0]
+    n = cross(e1, e2)
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    off = np.einsum("tk,sjk->tsj", n, tb) - np.einsum("tk,tk->t", n, ta[:, 0])[:, None, None]
+    ia, ib = np.nonzero(np.all(np.abs(off) <= tolerance, axis=2))
+    if ia.size == 0:
+        return np.zeros((ta.shape[0], tb.shape[0]), bool)
+    # both triangles in plane a's coordinates
+    x = e1[ia] / np.linalg.norm(e1[ia], axis=1)[:, None]
+    y = cross(n[ia], x)
+    origin = ta[ia, 0]
+    pa = np.stack([np.einsum("pjk,pk->pj", ta[ia] - origin[:, None], b) for b in (x, y)], axis=-1)
+    pb = np.stack([np.einsum("pjk,pk->pj", tb[ib] - origin[:, None], b) for b in (x, y)], axis=-1)
+    separated = np.zeros(ia.size, bool)
+    for poly in (pa, pb):
+        for k in range(3):
+            edge = poly[:, (k + 1) % 3] - poly[:, k]
+            axis = np.stack([-edge[:, 1], edge[:, 0]], axis=1)
+            axis /= np.linalg.norm(axis, axis=1)[:, None]
+            qa, qb = np.einsum("pjk,pk->pj", pa, axis), np.einsum("pjk,pk->pj", pb, axis)
+            depth = np.minimum(qa.max(1), qb.max(1)) - np.maximum(qa.min(1), qb.min(1))
+            separated |= depth <= tolerance
+    out = np.zeros((ta.shape[0], tb.shape[0]), bool)
+    out[ia[~separated], ib[~separated]] = True
+    return out
+
+
+def _reversed_junction(le_a, te_a, le_b, te_b, tolerance):
+    """(end of a, end of b) of the first pair of end stations of two surfaces that lie on one
+    line and overlap there with their chords pointing opposite ways (the leading edge of one
+    against the trailing edge of the other), or None."""
+    for i in (0, -1):
+        for j in (0, -1):
+            p, c = le_a[i], te_a[i] - le_a[i]
+            q0, q1 = le_b[j] - p, te_b[j] - p
+            cc = float(c @ c)
+            off = max(np.linalg.norm(q0 - (q0 @ c) / cc * c), np.linalg.norm(q1 - (q1 @ c) / cc * c))
+            t0, t1 = sorted([float(q0 @ c) / cc, float(q1 @ c) / cc])
+            common = (min(t1, 1.0) - max(t0, 0.0)) * np.sqrt(cc)
+            if off <= tolerance and common > tolerance and float((te_b[j] - le_b[j]) @ c) < 0:
+                return i, j
+    return None
+
+
+def mirrored_G(points_G):
+    """Points (..., 3) mirrored in the xz plane of G (y -> -y): the images of a half model."""
+    p = np.array(points_G, dtype=float)
+    p[..., 1] *= -1.0
+    return p
+
+
+def surface_contact(le, te, mirror_plane=None, tolerance=1e-6, block=2_000_000):
+    """The first place where lifting surfaces meet in the lattice other than along a junction:
+    le, te lists of (n_k, 3) leading- and trailing-edge points of each surface's stations (the
+    panel corners of its lattice lie on the strips between them). Two surfaces may share station
+    lines (a wing and its tip member, a fin and a tail plane at the fin's tip chord) and may touch;
+    they may not cross (an edge of one passing through the inside of a strip of the other), lie
+    over each other (coplanar strips overlapping), or meet at a station line with their chords
+    the other way. With mirror_plane 'xz' every surface is also checked against the images of all
+    but itself, which may neither have a strip in the symmetry plane nor strips on both sides of
+    it (strip centres; a root chord normal to a swept axis may reach over the plane).
+    tolerance: relative to the mean chord.
+
+    Returns None or (a, b, strip_a, strip_b, how): surface a meets surface b (b < 0: the image of
+    surface -1 - b) at its strip strip_a and b's strip strip_b (None for a junction or its own
+    image), how a phrase ('intersects {other}', 'overlaps {other}', 'meets {other} at a station
+    with its chord the other way ...', 'lies in the symmetry plane y = 0', 'crosses the symmetry
+    plane y = 0'; describe_contact words it). The strips are triangulated; the lattice's panels are bilinear patches
+    between the same corners (a twisted strip's differ from its triangles by twist x chord x width)."""
+    le = [np.asarray(x, dtype=float) for x in le]
+    te = [np.asarray(x, dtype=float) for x in te]
+    chord = float(np.mean(np.concatenate([np.linalg.norm(t - l, axis=1) for l, t in zip(le, te)])))
+    tol = tolerance * chord
+    others = [(b, le[b], te[b]) for b in range(len(le))]
+    if mirror_plane == "xz":
+        others += [(-1 - b, mirrored_G(le[b]), mirrored_G(te[b])) for b in range(len(le))]
+    triangles = [_strip_triangles(l, t) for l, t in zip(le, te)]
+    for a in range(len(le)):
+        ta = triangles[a]
+        lo_a, hi_a = ta.reshape(-1, 3).min(0) - tol, ta.reshape(-1, 3).max(0) + tol
+        ea, sa = _strip_edges(le[a], te[a])
+        if mirror_plane == "xz":
+            corners_y = np.stack([le[a][:-1, 1], le[a][1:, 1], te[a][:-1, 1], te[a][1:, 1]])
+            centre_y = corners_y.mean(axis=0)
+            in_plane = np.flatnonzero(np.all(np.abs(corners_y) <= tol, axis=0))
+            if in_plane.size:
+                return a, -1 - a, int(in_plane[0]), None, "lies in the symmetry plane y = 0"
+            if np.any(centre_y > tol) and np.any(centre_y < -tol):
+                return a, -1 - a, int(np.argmin(centre_y * np.sign(np.median(centre_y)))), None, \
+                    "crosses the symmetry plane y = 0"
+        for b, le_b, te_b in others:
+            if 0 <= b <= a or (b < 0 and -1 - b <= a):
+                # each pair once: a with the later surfaces and their images; a's own image by the two
+                # rules above (a root chord normal to a swept axis may reach over the plane)
                 continue
-            a0, a1, b0, b1 = strips(sections[i])
-            centre = 0.25 * sum(strips(sections[j]))
-            tol = 1e-3 * float(np.mean(sections[i].chord))
-            for k in range(a0.shape[0]):
-                # strip k of surface i as the bilinear patch ~ parallelogram (le0, le1 - le0, te0 - le0)
-                e_span, e_chord = a1[k] - a0[k], b0[k] - a0[k]
-                normal = np.cross(e_span, e_chord)
-                normal /= np.linalg.norm(normal)
-                d = centre - a0[k]
-                off = np.abs(d @ normal)
-                basis = np.column_stack([e_span, e_chord])
-                coef = np.linalg.lstsq(basis, (d - np.outer(d @ normal, normal)).T, rcond=None)[0]
-                inside = (off <= tol) & np.all((coef > 1e-9) & (coef < 1 - 1e-9), axis=0)
-                if np.any(inside):
-                    raise InputError(where, f"the lifting surfaces on members {members[i]!r} and {members[j]!r} "
-                                     "overlap in the lattice")
+            tb = _strip_triangles(le_b, te_b)
+            points = tb.reshape(-1, 3)
+            if np.any(points.min(0) > hi_a) or np.any(points.max(0) < lo_a):
+                continue
+            eb, sb = _strip_edges(le_b, te_b)
+            if b >= 0:
+                junction = _reversed_junction(le[a], te[a], le_b, te_b, tol)
+                if junction is not None:
+                    return a, b, None, None, ("meets {other} at a station with its chord the other way "
+                                              "(leading edge against trailing edge)")
+            rows = max(1, block // max(eb.shape[0], ea.shape[0], tb.shape[0]))
+            for start in range(0, ta.shape[0], rows):
+                part = ta[start:start + rows]
+                hit = _crossings(part, eb, 1e-7)
+                if np.any(hit):
+                    i, j = np.argwhere(hit)[0]
+                    return a, b, int((start + i) // 2), int(sb[j]), "intersects {other}"
+                hit = _coplanar_overlaps(part, tb, tol)
+                if np.any(hit):
+                    i, j = np.argwhere(hit)[0]
+                    return a, b, int((start + i) // 2), int(j // 2), "overlaps {other}"
+            for start in range(0, tb.shape[0], rows):
+                hit = _crossings(tb[start:start + rows], ea, 1e-7)
+                if np.any(hit):
+                    j, i = np.argwhere(hit)[0]
+                    return a, b, int(sa[i]), int((start + j) // 2), "intersects {other}"
+            # a surface passing through the other at one of its stations (no edge crosses inside)
+            for tri, (l, t), swap in ((ta, (le_b, te_b), False), (tb, (le[a], te[a]), True)):
+                hit = _vertex_crossings(tri, l, t, tol, 1e-7)
+                if np.any(hit):
+                    i, j = np.argwhere(hit)[0]
+                    station = min(int(j) % l.shape[0], l.shape[0] - 2)
+                    strips = (station, int(i) // 2) if swap else (int(i) // 2, station)
+                    return a, b, strips[0], strips[1], "intersects {other}"
+    return None
+
+
+def check_surface_overlap(sections, members, where="aero.surfaces", mirror_plane=None):
+    """InputError naming `where` when the lifting surfaces on `members` (their stations
+    `sections`, a list of SectionFrames) cross, overlap or meet the wrong way in the lattice
+    (surface_contact)."""
+    edges = [edge_points(s) for s in sections]
+    contact = surface_contact([e[0] for e in edges], [e[1] for e in edges], mirror_plane)
+    if contact is not None:
+        raise InputError(where, describe_contact(contact, [f"the surface on member {m!r}" for m in members])[1])
+
+
+def describe_contact(contact, labels):
+    """(k, line): the surface k a surface_contact result is about (the later one of the two; of a
+    surface and an image, the later of the two surfaces) and one line describing it, the
+    surfaces called labels[k] (e.g. "the surface on member 'tail'")."""
+    a, b, strip_a, strip_b, how = contact
+    if b == -1 - a:
+        return a, (f"{labels[a]} {how} at its strip {strip_a} in the undeformed lattice (mirror_plane 'xz': "
+                   "a half model's surfaces lie on one side of it, their images on the other)")
+    where = "" if strip_a is None else f" (its strip {{}}, the other's strip {{}})"
+    if b >= 0:    # b is the later surface
+        return b, f"{labels[b]} {how.format(other=labels[a])} in the undeformed lattice" + where.format(strip_b, strip_a)
+    # a and the image of the later surface -1 - b: the image of that one meets a
+    return -1 - b, (f"the mirror image of {labels[-1 - b]} (mirror_plane 'xz') {how.format(other=labels[a])} in "
+                    "the undeformed lattice" + where.format(strip_b, strip_a))

@@ -321,6 +321,111 @@ def test_overlapping_surfaces_in_one_lattice_are_refused_naming_the_field():
     assert e.value.field == "aero.surfaces"
 
 
+# ------------------------------------------------------------------ surfaces meeting in the lattice
+def _segments(direction, length=3.0, elements=4):
+    return [{"type": "straight", "length": length, "direction_G": direction, "elements": elements, "section": "s"}]
+
+
+@pytest.mark.parametrize("changes, message", [
+    # a fin put through the wing (its station at the wing's plane: no edge crosses inside a strip)
+    ({"members.tail.start_G": [0.0, 2.0, -0.5], "members.tail.segments": _segments([0.0, 0.0, 1.0], 1.0)},
+     "intersects the [aero] surface"),
+    # the same fin between stations of both
+    ({"members.tail.start_G": [0.1, 3.0, -0.45], "members.tail.segments": _segments([0.0, 0.0, 1.0], 1.0, 3)},
+     "intersects the [aero] surface"),
+    ({"members.tail.start_G": [0.0, 4.0, 0.0]}, "overlaps the [aero] surface"),            # in the wing's plane
+    ({"members.tail.start_G": [0.0, 0.0, 0.0], "aero.surfaces.tail.chord": 1.0}, "overlaps"),   # on the wing
+    # continuing the wing at its tip with the chord reversed
+    ({"members.tail.start_G": [0.0, 16.0, 0.0], "members.tail.chord_direction_G": [-1.0, 0.0, 0.0],
+      "aero.surfaces.tail.chord": 1.0}, "at a station with its chord the other way"),
+    # half models: a surface across the symmetry plane, in it, over the image of another
+    ({"aero.mirror_plane": "xz", "members.tail.start_G": [10.0, -1.5, 0.0]}, "crosses the symmetry plane"),
+    ({"aero.mirror_plane": "xz", "members.tail.segments": _segments([0.0, 0.0, 1.0])}, "lies in the symmetry plane"),
+    ({"aero.mirror_plane": "xz", "members.tail.start_G": [0.0, -4.0, 0.0],
+      "members.tail.segments": _segments([0.0, -1.0, 0.0])}, "the mirror image of surface 'tail'"),
+])
+def test_surfaces_meeting_in_the_lattice_are_refused_naming_the_surface(changes, message):
+    """Crafted overlaps of the wing and tail case, refused when the case is read (before anything
+    is built), one line naming the later surface's table."""
+    from mbs_wing.errors import InputError
+    with pytest.raises(InputError) as e:
+        wing_tail(**changes)
+    assert e.value.field == "aero.surfaces.tail"
+    assert message in str(e.value) and "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize("changes", [
+    {"aero.surfaces.tail.chord": 1.0, "members.tail.start_G": [0.0, 16.0, 0.0]},    # a tip member in line
+    {"aero.surfaces.tail.chord": 1.0, "members.tail.start_G": [0.0, 16.0, 0.0],      # a dihedral tip
+     "members.tail.segments": _segments([0.0, 0.9396926207859084, 0.3420201433256687])},
+    # a winglet standing up from the tip station, a fin under the wing tip with a shorter chord
+    {"aero.surfaces.tail.chord": 1.0, "members.tail.start_G": [0.0, 16.0, 0.0], "members.tail.segments":
+     _segments([0.0, 0.0, 1.0], 1.0)},
+    {"members.tail.start_G": [0.0, 16.0, 0.0], "members.tail.segments": _segments([0.0, 0.0, -1.0], 1.0)},
+    {"aero.mirror_plane": "xz"},                                                        # a half model
+    {"aero.mirror_plane": "xz", "members.tail.start_G": [10.0, 0.0, 0.0]},
+])
+def test_surfaces_joined_at_a_station_or_apart_are_accepted(changes):
+    assert wing_tail(**changes).aero_spec().surfaces[0].member == "tail"
+
+
+HALE_SURFACES = {"right_wing_tip": (1.0, 0.3), "left_wing": (1.0, 0.3), "left_wing_tip": (1.0, 0.3),
+                 "fin": (0.5, 0.5), "right_tail": (0.5, 0.5), "left_tail": (0.5, 0.5)}
+
+
+def hale_with_surfaces(**changes):
+    """SHARPy's HALE aircraft structure (cases/hale_aircraft.toml: wing halves with dihedral tip
+    members, fin on the fuselage, T-tail halves on the fin tip) with every lifting member a surface
+    of its own (chord, reference axis of SHARPy's generator), and dotted-path overrides."""
+    from pathlib import Path
+    raw = tomllib.loads((Path(__file__).parents[1] / "cases" / "hale_aircraft.toml").read_text())
+    raw["aero"] = {"member": "right_wing", "chord": 1.0, "reference_axis_chord": 0.3, "density": 1.225,
+                   "surfaces": {name: {"member": name, "chord": c, "reference_axis_chord": r}
+                                for name, (c, r) in HALE_SURFACES.items()}}
+    for key in ("references", "analyses"):
+        raw.pop(key, None)
+    raw["analyses"] = {"modes": {"type": "modes"}}
+    return validate_case(apply_overrides(raw, changes), name="hale_surfaces")
+
+
+def test_hale_aircraft_surfaces_join_at_the_root_kinks_and_t_tail():
+    """The wing's four surfaces meet at the root and the dihedral kinks, the fin's tip chord is
+    the tail halves' root chord (a T junction): all legal joins."""
+    from mbs_wing.physics.aero_geometry import surface_contact, edge_points
+    case = hale_with_surfaces()
+    assert len(case.aero_spec().surfaces) == 6
+    # the same stations straight from the kernel: no contact, and their junctions coincide
+    axes, spec = case.member_axes(), case.aero_spec()
+    from aero.interface import SectionFrames
+    edges = [edge_points(SectionFrames.from_rotations(axes[s.member].r_G, axes[s.member].C_GS,
+                                                      *s.distribution(axes[s.member].s)))
+             for s in (spec, *spec.surfaces)]
+    assert surface_contact([e[0] for e in edges], [e[1] for e in edges]) is None
+    fin, right_tail = edges[4], edges[5]
+    np.testing.assert_allclose(fin[0][-1], right_tail[0][0], atol=1e-12)
+
+
+@pytest.mark.parametrize("changes, field", [
+    # the T-tail's plane put through the wing: a short fin right behind the wing root, anhedral tail
+    # halves reaching down through the wing's plane
+    ({"members.fuselage.segments.0.length": 0.2, "members.fin.start_G": [0.2, 0.0, 0.0],
+      "members.fin.attach.s": 0.2, "members.fin.segments.0.length": 0.5,
+      "members.right_tail.start_G": [0.2, 0.0, 0.5], "members.right_tail.attach.s": 0.5,
+      "members.right_tail.segments.0.direction_G": [0.0, 0.7071067811865476, -0.7071067811865476],
+      "members.left_tail.start_G": [0.2, 0.0, 0.5], "members.left_tail.attach.s": 0.5}, "aero.surfaces.right_tail"),
+    # the fin through the T-tail (the tail halves on a fin station below its tip)
+    ({"members.fin.segments.0.length": 3.0, "members.fin.segments.0.elements": 12}, "aero.surfaces.right_tail"),
+    # the left tail half folded back onto the right one
+    ({"members.left_tail.segments.0.direction_G": [0.0, 1.0, 0.0]}, "aero.surfaces.left_tail"),
+])
+def test_hale_aircraft_crafted_overlaps_are_refused_naming_the_surface(changes, field):
+    from mbs_wing.errors import InputError
+    with pytest.raises(InputError) as e:
+        hale_with_surfaces(**changes)
+    assert e.value.field == field
+    assert ("intersects" in str(e.value) or "overlaps" in str(e.value)) and "\n" not in str(e.value)
+
+
 @pytest.mark.parametrize("geometry", ["reference", "deformed"])
 def test_split_wing_in_one_lattice_equals_the_one_member_wing_vlm(geometry):
     """The split wing (two joined members, two surfaces of one lattice, VLM) against the

@@ -471,82 +471,108 @@ def _strip_edges(le, te):
     return edges, np.concatenate([k, k, k, k, [n - 1]])
 
 
+def _near(boxes_a, boxes_b, tolerance, block=4_000_000):
+    """(ia, ib) the pairs of items whose bounding boxes (lo, hi) (A, 2, 3) and (B, 2, 3) come
+    within `tolerance` of each other (only these can meet), in blocks of about `block` pairs."""
+    rows = max(1, block // max(1, boxes_b.shape[0]))
+    ia, ib = [], []
+    for start in range(0, boxes_a.shape[0], rows):
+        a = boxes_a[start:start + rows]
+        near = np.all((a[:, None, 0] <= boxes_b[None, :, 1] + tolerance)
+                      & (boxes_b[None, :, 0] <= a[:, None, 1] + tolerance), axis=2)
+        i, k = np.nonzero(near)
+        ia.append(i + start)
+        ib.append(k)
+    return np.concatenate(ia), np.concatenate(ib)
+
+
+def _boxes(items):
+    """(n, 2, 3) bounding boxes (lo, hi) of items (n, k, 3)."""
+    return np.stack([items.min(axis=1), items.max(axis=1)], axis=1)
+
+
 def _crossings(triangles, edges, margin):
-    """(T, E) True where edge e passes through the plane of triangle t strictly between its ends
-    (not within `margin`, relative, of either) at a point of the closed triangle (within `margin`
-    of its boundary); edges in the triangle's plane never (_coplanar_overlaps). An edge ending on
-    another surface (a junction) does not cross it: _vertex_crossings. Moeller-Trumbore, vectorised."""
-    A = triangles[:, None, 0]
-    e1, e2 = triangles[:, None, 1] - A, triangles[:, None, 2] - A
-    p0, d = edges[None, :, 0], edges[None, :, 1] - edges[None, :, 0]
+    """(K,) True where edge k (K, 2, 3) passes through the plane of triangle k (K, 3, 3) strictly
+    between its ends (not within `margin`, relative, of either) at a point of the closed triangle
+    (within `margin` of its boundary); edges in the triangle's plane never (_coplanar_overlaps).
+    An edge ending on another surface (a junction) does not cross it: _vertex_crossings.
+    Moeller-Trumbore, vectorised."""
+    A = triangles[:, 0]
+    e1, e2 = triangles[:, 1] - A, triangles[:, 2] - A
+    p0, d = edges[:, 0], edges[:, 1] - edges[:, 0]
     pvec = cross(d, e2)
-    det = np.einsum("tek,tek->te", e1, pvec)
+    det = np.einsum("kj,kj->k", e1, pvec)
     size = np.linalg.norm(d, axis=-1) * np.linalg.norm(e1, axis=-1) * np.linalg.norm(e2, axis=-1)
     transverse = np.abs(det) > 1e-9 * size
     det = np.where(transverse, det, 1.0)
     tvec = p0 - A
-    u = np.einsum("tek,tek->te", tvec, pvec) / det
+    u = np.einsum("kj,kj->k", tvec, pvec) / det
     qvec = cross(tvec, e1)
-    v = np.einsum("tek,tek->te", d, qvec) / det
-    t = np.einsum("tek,tek->te", e2, qvec) / det
+    v = np.einsum("kj,kj->k", d, qvec) / det
+    t = np.einsum("kj,kj->k", e2, qvec) / det
     return transverse & (u >= -margin) & (v >= -margin) & (u + v <= 1 + margin) & (t > margin) & (t < 1 - margin)
 
 
-def _vertex_crossings(triangles, le, te, tolerance, margin):
-    """(T, V) True where station point v of a surface (le then te, V = 2n) lies on the closed
-    triangle t of another (within `tolerance`, m, of its plane) and the surface's strips around
-    it reach to both sides of that plane by more than `tolerance`: the surface passes through
-    the other there (ending at it, as at a junction, it reaches to one side only)."""
+def _station_neighbours(le, te):
+    """(2n, 3) station points (le then te) and (2n, 5, 3) the points around each: both points of
+    the stations before and after it and its chord partner."""
     n = le.shape[0]
     points = np.vstack([le, te])
     k = np.arange(n)
     up, down = np.minimum(k + 1, n - 1), np.maximum(k - 1, 0)
-    # neighbours of le_k and te_k: both points of the stations k - 1, k, k + 1
-    around = np.stack([down, up, n + down, n + up, n + k], axis=1)
-    around = np.vstack([around, np.stack([down, up, n + down, n + up, k], axis=1)])
+    around = np.vstack([np.stack([down, up, n + down, n + up, n + k], axis=1),
+                        np.stack([down, up, n + down, n + up, k], axis=1)])
+    return points, points[around]
+
+
+def _vertex_crossings(triangles, points, around, tolerance, margin):
+    """(K,) True where station point k (K, 3) of a surface lies on the closed triangle k (K, 3, 3)
+    of another (within `tolerance`, m, of its plane) and the surface's points around it (K, 5, 3)
+    reach to both sides of that plane by more than `tolerance`: the surface passes through the
+    other there (ending at it, as at a junction, it reaches to one side only)."""
     A = triangles[:, 0]
     e1, e2 = triangles[:, 1] - A, triangles[:, 2] - A
     normal = cross(e1, e2)
     normal /= np.linalg.norm(normal, axis=1)[:, None]
-    w = points[None, :, :] - A[:, None, :]
-    dist = np.einsum("tvk,tk->tv", w, normal)
-    g11, g12, g22 = (np.einsum("tk,tk->t", a, b)[:, None] for a, b in ((e1, e1), (e1, e2), (e2, e2)))
-    r1, r2 = np.einsum("tvk,tk->tv", w, e1), np.einsum("tvk,tk->tv", w, e2)
+    w = points - A
+    dist = np.einsum("kj,kj->k", w, normal)
+    g11, g12, g22 = (np.einsum("kj,kj->k", a, b) for a, b in ((e1, e1), (e1, e2), (e2, e2)))
+    r1, r2 = np.einsum("kj,kj->k", w, e1), np.einsum("kj,kj->k", w, e2)
     det = g11 * g22 - g12 ** 2
     u, v = (g22 * r1 - g12 * r2) / det, (g11 * r2 - g12 * r1) / det
     on = (np.abs(dist) <= tolerance) & (u >= -margin) & (v >= -margin) & (u + v <= 1 + margin)
-    side = dist[:, around]    # (T, V, 5)
-    return on & (side.max(axis=2) > tolerance) & (side.min(axis=2) < -tolerance)
+    side = np.einsum("kpj,kj->kp", around - A[:, None], normal)
+    return on & (side.max(axis=1) > tolerance) & (side.min(axis=1) < -tolerance)
 
 
 def _coplanar_overlaps(ta, tb, tolerance):
-    """(Ta, Tb) True where triangle a and triangle b lie in one plane (within `tolerance`, m) and
-    their interiors overlap by more than `tolerance` (separating axes of their six edges: two
-    triangles sharing an edge touch, they do not overlap)."""
+    """(K,) True where triangles ta[k] and tb[k] (K, 3, 3) lie in one plane (within `tolerance`,
+    m) and their interiors overlap by more than `tolerance` (separating axes of their six edges:
+    two triangles sharing an edge touch, they do not overlap)."""
     e1, e2 = ta[:, 1] - ta[:, 0], ta[:, 2] - ta[:, 0]
     n = cross(e1, e2)
     n /= np.linalg.norm(n, axis=1)[:, None]
-    off = np.einsum("tk,sjk->tsj", n, tb) - np.einsum("tk,tk->t", n, ta[:, 0])[:, None, None]
-    ia, ib = np.nonzero(np.all(np.abs(off) <= tolerance, axis=2))
-    if ia.size == 0:
-        return np.zeros((ta.shape[0], tb.shape[0]), bool)
+    off = np.einsum("kj,kpj->kp", n, tb - ta[:, :1])
+    out = np.all(np.abs(off) <= tolerance, axis=1)
+    idx = np.flatnonzero(out)
+    if idx.size == 0:
+        return out
     # both triangles in plane a's coordinates
-    x = e1[ia] / np.linalg.norm(e1[ia], axis=1)[:, None]
-    y = cross(n[ia], x)
-    origin = ta[ia, 0]
-    pa = np.stack([np.einsum("pjk,pk->pj", ta[ia] - origin[:, None], b) for b in (x, y)], axis=-1)
-    pb = np.stack([np.einsum("pjk,pk->pj", tb[ib] - origin[:, None], b) for b in (x, y)], axis=-1)
-    separated = np.zeros(ia.size, bool)
+    x = e1[idx] / np.linalg.norm(e1[idx], axis=1)[:, None]
+    y = cross(n[idx], x)
+    origin = ta[idx, :1]
+    pa = np.stack([np.einsum("kpj,kj->kp", ta[idx] - origin, b) for b in (x, y)], axis=-1)
+    pb = np.stack([np.einsum("kpj,kj->kp", tb[idx] - origin, b) for b in (x, y)], axis=-1)
+    separated = np.zeros(idx.size, bool)
     for poly in (pa, pb):
         for k in range(3):
             edge = poly[:, (k + 1) % 3] - poly[:, k]
             axis = np.stack([-edge[:, 1], edge[:, 0]], axis=1)
             axis /= np.linalg.norm(axis, axis=1)[:, None]
-            qa, qb = np.einsum("pjk,pk->pj", pa, axis), np.einsum("pjk,pk->pj", pb, axis)
+            qa, qb = np.einsum("kpj,kj->kp", pa, axis), np.einsum("kpj,kj->kp", pb, axis)
             depth = np.minimum(qa.max(1), qb.max(1)) - np.maximum(qa.min(1), qb.min(1))
             separated |= depth <= tolerance
-    out = np.zeros((ta.shape[0], tb.shape[0]), bool)
-    out[ia[~separated], ib[~separated]] = True
+    out[idx[separated]] = False
     return out
 
 
@@ -574,7 +600,7 @@ def mirrored_G(points_G):
     return p
 
 
-def surface_contact(le, te, mirror_plane=None, tolerance=1e-6, block=2_000_000):
+def surface_contact(le, te, mirror_plane=None, tolerance=1e-6):
     """The first place where lifting surfaces meet in the lattice other than along a junction:
     le, te lists of (n_k, 3) leading- and trailing-edge points of each surface's stations (the
     panel corners of its lattice lie on the strips between them). Two surfaces may share station
@@ -590,8 +616,9 @@ def surface_contact(le, te, mirror_plane=None, tolerance=1e-6, block=2_000_000):
     surface -1 - b) at its strip strip_a and b's strip strip_b (None for a junction or its own
     image), how a phrase ('intersects {other}', 'overlaps {other}', 'meets {other} at a station
     with its chord the other way ...', 'lies in the symmetry plane y = 0', 'crosses the symmetry
-    plane y = 0'; describe_contact words it). The strips are triangulated; the lattice's panels are bilinear patches
-    between the same corners (a twisted strip's differ from its triangles by twist x chord x width)."""
+    plane y = 0'; describe_contact words it). The strips are triangulated; the lattice's panels
+    are bilinear patches between the same corners (a twisted strip's differ from its triangles by
+    twist x chord x width). Only parts whose bounding boxes come near each other are compared."""
     le = [np.asarray(x, dtype=float) for x in le]
     te = [np.asarray(x, dtype=float) for x in te]
     chord = float(np.mean(np.concatenate([np.linalg.norm(t - l, axis=1) for l, t in zip(le, te)])))
@@ -599,11 +626,7 @@ def surface_contact(le, te, mirror_plane=None, tolerance=1e-6, block=2_000_000):
     others = [(b, le[b], te[b]) for b in range(len(le))]
     if mirror_plane == "xz":
         others += [(-1 - b, mirrored_G(le[b]), mirrored_G(te[b])) for b in range(len(le))]
-    triangles = [_strip_triangles(l, t) for l, t in zip(le, te)]
     for a in range(len(le)):
-        ta = triangles[a]
-        lo_a, hi_a = ta.reshape(-1, 3).min(0) - tol, ta.reshape(-1, 3).max(0) + tol
-        ea, sa = _strip_edges(le[a], te[a])
         if mirror_plane == "xz":
             corners_y = np.stack([le[a][:-1, 1], le[a][1:, 1], te[a][:-1, 1], te[a][1:, 1]])
             centre_y = corners_y.mean(axis=0)
@@ -618,40 +641,40 @@ def surface_contact(le, te, mirror_plane=None, tolerance=1e-6, block=2_000_000):
                 # each pair once: a with the later surfaces and their images; a's own image by the two
                 # rules above (a root chord normal to a swept axis may reach over the plane)
                 continue
-            tb = _strip_triangles(le_b, te_b)
-            points = tb.reshape(-1, 3)
-            if np.any(points.min(0) > hi_a) or np.any(points.max(0) < lo_a):
-                continue
-            eb, sb = _strip_edges(le_b, te_b)
-            if b >= 0:
-                junction = _reversed_junction(le[a], te[a], le_b, te_b, tol)
-                if junction is not None:
-                    return a, b, None, None, ("meets {other} at a station with its chord the other way "
-                                              "(leading edge against trailing edge)")
-            rows = max(1, block // max(eb.shape[0], ea.shape[0], tb.shape[0]))
-            for start in range(0, ta.shape[0], rows):
-                part = ta[start:start + rows]
-                hit = _crossings(part, eb, 1e-7)
-                if np.any(hit):
-                    i, j = np.argwhere(hit)[0]
-                    return a, b, int((start + i) // 2), int(sb[j]), "intersects {other}"
-                hit = _coplanar_overlaps(part, tb, tol)
-                if np.any(hit):
-                    i, j = np.argwhere(hit)[0]
-                    return a, b, int((start + i) // 2), int(j // 2), "overlaps {other}"
-            for start in range(0, tb.shape[0], rows):
-                hit = _crossings(tb[start:start + rows], ea, 1e-7)
-                if np.any(hit):
-                    j, i = np.argwhere(hit)[0]
-                    return a, b, int(sa[i]), int((start + j) // 2), "intersects {other}"
-            # a surface passing through the other at one of its stations (no edge crosses inside)
-            for tri, (l, t), swap in ((ta, (le_b, te_b), False), (tb, (le[a], te[a]), True)):
-                hit = _vertex_crossings(tri, l, t, tol, 1e-7)
-                if np.any(hit):
-                    i, j = np.argwhere(hit)[0]
-                    station = min(int(j) % l.shape[0], l.shape[0] - 2)
-                    strips = (station, int(i) // 2) if swap else (int(i) // 2, station)
-                    return a, b, strips[0], strips[1], "intersects {other}"
+            if b >= 0 and _reversed_junction(le[a], te[a], le_b, te_b, tol) is not None:
+                return a, b, None, None, ("meets {other} at a station with its chord the other way "
+                                          "(leading edge against trailing edge)")
+            hit = _first_meeting((le[a], te[a]), (le_b, te_b), tol)
+            if hit is not None:
+                return (a, b) + hit
+    return None
+
+
+def _first_meeting(surface_a, surface_b, tol, margin=1e-7):
+    """(strip of a, strip of b, how) of the first place two surfaces (le, te) cross or overlap
+    (surface_contact), or None: only triangles, edges and points whose bounding boxes come within
+    `tol` of each other are compared."""
+    (ta, (ea, sa), (pa, na)), (tb, (eb, sb), (pb, nb)) = (
+        (_strip_triangles(*s), _strip_edges(*s), _station_neighbours(*s)) for s in (surface_a, surface_b))
+    box_ta, box_tb = _boxes(ta), _boxes(tb)
+    for tri, box, edges, strips, swap in ((ta, box_ta, eb, sb, False), (tb, box_tb, ea, sa, True)):
+        i, k = _near(box, _boxes(edges), tol)
+        hit = np.flatnonzero(_crossings(tri[i], edges[k], margin))
+        if hit.size:
+            own, other = int(i[hit[0]]) // 2, int(strips[k[hit[0]]])
+            return (other, own, "intersects {other}") if swap else (own, other, "intersects {other}")
+    i, k = _near(box_ta, box_tb, tol)
+    hit = np.flatnonzero(_coplanar_overlaps(ta[i], tb[k], tol))
+    if hit.size:
+        return int(i[hit[0]]) // 2, int(k[hit[0]]) // 2, "overlaps {other}"
+    # a surface passing through the other at one of its stations (no edge crosses inside a strip)
+    for tri, box, (points, around), swap in ((ta, box_ta, (pb, nb), False), (tb, box_tb, (pa, na), True)):
+        n = points.shape[0] // 2
+        i, k = _near(box, np.stack([points, points], axis=1), tol)
+        hit = np.flatnonzero(_vertex_crossings(tri[i], points[k], around[k], tol, margin))
+        if hit.size:
+            own, station = int(i[hit[0]]) // 2, min(int(k[hit[0]]) % n, n - 2)
+            return (station, own, "intersects {other}") if swap else (own, station, "intersects {other}")
     return None
 
 

@@ -334,6 +334,7 @@ class Case:
         if data["root"].get("full_span") and data["root"].get("symmetric_half"):
             case.data = full_span_data(data)
             case.check_elements()
+            case.check_controls()
         return case
 
     def for_analysis(self, settings):
@@ -347,6 +348,7 @@ class Case:
             other = copy.copy(self)
             other.data = full_span_data(self.data)
             other.check_elements()
+            other.check_controls()
             self._full_span_case = cached = (self.data, other)
         return cached[1]
 
@@ -850,6 +852,7 @@ class Case:
         f = self.data.get("flight")
         if not f or not self.data.get("aero"):
             raise InputError(where, "free-flight analyses need [flight] and [aero] tables")
+        self.check_antisymmetric_controls()
         t = f["trim"]
         # angles (alpha, flap) in degrees in the case, radians in TrimSettings; thrust in N
         to_si = {"alpha": np.radians, "thrust": float, "flap": np.radians}
@@ -951,13 +954,14 @@ class Case:
         """Members carrying aerodynamic strips (the [aero] member)."""
         return [self.data["aero"]["member"]] if self.has_aero else []
 
-    def _gains(self, axes):
-        """name -> (N,) strip gains of the controls on member axes (AxisDiscretisation per member):
-        strip centres at the element midpoints, the symmetry plane through the [root] point."""
+    def _gains(self, axes, controls=None):
+        """name -> (N,) strip gains of the controls (default: all of the case's) on member axes
+        (AxisDiscretisation per member): strip centres at the element midpoints, the symmetry plane
+        through the [root] point."""
         root = axes[self.root_member]
         y_plane = float(np.interp(self.data["root"]["s"], root.s, root.r_G[:, 1]))
         gains = {}
-        for c in self.control_surfaces():
+        for c in self.control_surfaces() if controls is None else controls:
             axis = axes[c.member]
             gains[c.name] = strip_gains(c, 0.5 * (axis.s[:-1] + axis.s[1:]), 0.5 * (axis.r_G[:-1] + axis.r_G[1:]),
                                         y_plane, self._control_field(c.name))
@@ -978,10 +982,27 @@ class Case:
             return "aero.mirror_plane 'xz'"
         return None
 
+    def check_antisymmetric_controls(self):
+        """InputError naming controls.<name>.antisymmetric when this case is a half model
+        (half_model_field) with an antisymmetric control: a half model has no antisymmetric motion.
+        Checked where the controls are flown (flight_spec: the free-flight analyses' checks when the
+        case is read, on case.for_analysis, which with the analysis' `full_span = true` is the
+        mirrored full-span aircraft), so a half case may hold ailerons for its full-span analyses."""
+        half = self.half_model_field()
+        if not half:
+            return
+        for c in self.control_surfaces():
+            if c.antisymmetric:
+                raise InputError(f"{self._control_field(c.name)}.antisymmetric", f"a half model ({half}) has no "
+                                 "antisymmetric motion: an antisymmetric control needs a full-span model (the "
+                                 "analysis' full_span = true or [root] full_span = true)")
+
     def check_controls(self):
         """Each control surface on a lifting member, its s_range within the member and covering a
-        strip centre, antisymmetric ones only on a full-span model (neither root.symmetric_half nor
-        aero.mirror_plane 'xz') with mirror-image strips, no strip carrying two controls."""
+        strip centre, antisymmetric ones with mirror-image strips, no strip carrying two controls.
+        On a half model (half_model_field) the antisymmetric ones are checked on the full-span
+        aircraft mirrored from it (for_analysis), and refused where the half model flies them
+        (check_antisymmetric_controls)."""
         controls = self.control_surfaces()
         if not controls:
             return
@@ -1007,10 +1028,9 @@ class Case:
                 nearest = s_mid[np.argmin(np.abs(s_mid - 0.5 * (lo + hi)))]
                 raise InputError(where, f"[{lo:g}, {hi:g}] m contains no strip centre of {c.member!r} (the nearest "
                                  f"is at {nearest:.6g} m)")
-            if c.antisymmetric and half:
-                raise InputError(f"{table}.antisymmetric", f"a half model ({half}) has no antisymmetric motion: an "
-                                 "antisymmetric control needs a full-span model")
-        gains = self._gains(axes)
+        if half:    # the half model's strips have no mirror images: its antisymmetric controls fly mirrored
+            controls = [c for c in controls if not c.antisymmetric]
+        gains = self._gains(axes, controls)
         for member in {c.member for c in controls}:
             check_overlap({c.name: gains[c.name] for c in controls if c.member == member}, "controls")
 

@@ -196,6 +196,27 @@ def test_antisymmetric_control_on_a_half_model_is_refused():
     assert error.field == "controls.aileron.antisymmetric" and "mirror_plane" in str(error)
 
 
+def test_antisymmetric_control_of_a_half_case_flies_in_its_full_span_analyses_only():
+    """A half case may hold an aileron for its full_span = true analyses (flown on the mirrored
+    full-span aircraft, whose strips have mirror images); an analysis flying the half model itself
+    refuses it, naming the control's field, when the case is read."""
+    aileron = {"aileron": {"member": "wing", "s_range": [8.0, 10.0], "antisymmetric": True}}
+    d = _with_controls(SMALL, aileron, ["alpha", "thrust"])
+    d["aero"]["mirror_plane"] = "xz"
+    d["analyses"]["flight"]["full_span"] = True
+    case = validate_case(d)
+    full = case.for_analysis(case.analyses["flight"])
+    from mbs_wing.physics.model import build_model
+    gains = full.control_gains(build_model(full.model_spec()))["aileron"]
+    assert gains.max() == 1.0 and gains.min() == -1.0 and gains.sum() == 0.0     # right up, left down
+    d["analyses"]["half"] = dict(d["analyses"]["flight"], full_span=False)
+    error = _error(d)
+    assert error.field == "controls.aileron.antisymmetric" and "root.symmetric_half" in str(error)
+    # nothing flies the controls of a half case without free-flight analyses
+    d["analyses"] = {"modes": {"type": "modes", "n_modes": 4}}
+    assert validate_case(d).control_surfaces()[0].antisymmetric
+
+
 def test_antisymmetric_control_needs_mirror_image_strips():
     """On a half-span member (nothing across the symmetry plane) an antisymmetric control has no
     left surface."""

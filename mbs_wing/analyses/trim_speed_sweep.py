@@ -104,23 +104,6 @@ def root_aoa(ff):
     return float(np.arctan2(v_S[2], -v_S[1]))
 
 
-def rigid_shares(ff, system, velocities):
-    """Rigid-body kinetic-energy share (k,) of velocity eigenvectors (n_q, k) (forward, plunge and
-    pitch about the body node, mass metric, as FreeFlight.flight_modes)."""
-    n = system.n_q
-    R = ff.rigid_body_modes(system)
-    M = system.E[n:2 * n, n:2 * n]
-    MR = M @ R
-    RMR = R.T @ MR
-    out = []
-    for j in range(velocities.shape[1]):
-        v = velocities[:, j]
-        energy = np.real(np.conj(v) @ M @ v)
-        c = np.linalg.solve(RMR, MR.T @ v)
-        out.append(float(np.sum(np.real(np.abs(c) ** 2 * np.diag(RMR))) / energy) if energy > 0 else np.nan)
-    return np.array(out)
-
-
 def add_stiffness_damping(ff, system, beta):
     """Add stiffness-proportional structural damping D = beta K_el (beta in s; K_el the elastic
     stiffness of the structure at the current state, without loads) to a coupled free-flight
@@ -150,7 +133,7 @@ def sweep_point(case, condition, kind, initial, settings, stiffness_damping=0.0)
     if stiffness_damping:
         add_stiffness_damping(ff, system, stiffness_damping)
     lam, Q, V = oscillatory_modes(system, settings["min_frequency"], settings["max_frequency"])
-    shares = rigid_shares(ff, system, V)
+    shares = ff.rigid_content(system, V).sum(axis=1)   # rigid-body kinetic-energy share of each mode
     _, phugoid, short = ff.flight_modes(system, reference_length=ff.coupling.reference_length,
                                         max_frequency=settings["max_frequency"])
     return {"trim": trim.values(), "root_aoa": aoa,

@@ -26,6 +26,7 @@ import scipy.linalg as sl
 from scipy.optimize import linear_sum_assignment
 
 from ..errors import InputError
+from ..physics.mode_tracking import mac_matrix
 
 MIN_MAC = 0.99   # the derived threshold at the default tolerance 0.005
 #: rad/s: a pair with both frequencies below this is a pair of rigid-body modes (as modes.compute_modes
@@ -37,13 +38,6 @@ RIGID_FREQUENCY = 1e-2
 def min_mac_for(tolerance):
     """Least MAC of a matched pair when none is given: 1 - 2 tolerance, at least 0.5."""
     return max(0.5, 1.0 - 2.0 * float(tolerance))
-
-
-def mac_matrix(X, Y):
-    """MAC between the columns of X (n, k) and Y (n, m) (complex allowed)."""
-    num = np.abs(np.conj(X).T @ Y) ** 2
-    den = np.outer(np.sum(np.abs(X) ** 2, axis=0), np.sum(np.abs(Y) ** 2, axis=0))
-    return num / np.where(den > 0, den, 1.0)
 
 
 def solve_matrices(data):

@@ -394,6 +394,22 @@ class FreeFlight:
                     R[idx[3:], j] = np.linalg.solve(rate, e)
         return R[system.structure.free]
 
+    def rigid_content(self, system, velocities):
+        """(k, r) rigid-body content of velocity eigenvectors (n_q, k) of a linear system of this
+        aircraft: their projections on the r rigid-body motions (rigid_body_modes) in the mass
+        metric, as fractions of each vector's kinetic energy (a row of NaN for a vector without
+        kinetic energy)."""
+        n = system.n_q
+        R = self.rigid_body_modes(system)
+        M = system.E[n:2 * n, n:2 * n]
+        MR = M @ R
+        RMR = R.T @ MR
+        V = np.asarray(velocities).reshape(n, -1)
+        energy = np.real(np.einsum("ik,ik->k", np.conj(V), M @ V))
+        c = np.linalg.solve(RMR, MR.T @ V)
+        content = np.real(np.abs(c) ** 2 * np.diag(RMR)[:, None]).T
+        return content / np.where(energy > 0, energy, np.nan)[:, None]
+
     def flight_modes(self, system, reference_length=1.0, max_frequency=None):
         """All eigenvalues (Im >= 0) with their rigid-body content, and the identified phugoid
         and short period (FlightMode or None).
@@ -414,14 +430,10 @@ class FreeFlight:
         for a half model)."""
         lam, Z = system.eigen()
         n = system.n_q
-        R = self.rigid_body_modes(system)
-        M = system.E[n:2 * n, n:2 * n]
-        MR = M @ R
-        RMR = R.T @ MR
         # eigenvalues that stay at a pole of the aerodynamic states alone (lag / wake modes barely
         # coupled to the structure) are not flight modes, whatever their projection
         poles = np.linalg.eigvals(system.A[2 * n:, 2 * n:]) if system.A.shape[0] > 2 * n else np.zeros(0)
-        modes = []
+        candidates = []
         for j in np.nonzero(lam.imag >= -1e-9)[0]:
             # |lambda| < 1e-3: the neutral translations (exactly zero analytically; finite-difference
             # aerodynamic Jacobians, e.g. of the rebuilt VLM lattice, leave them at ~1e-4)
@@ -429,13 +441,9 @@ class FreeFlight:
                 continue
             if poles.size and np.min(np.abs(poles - lam[j])) < 0.05 * abs(lam[j]):
                 continue
-            v = Z[n:2 * n, j]
-            energy = np.real(np.conj(v) @ M @ v)
-            if energy <= 0:
-                continue
-            c = np.linalg.solve(RMR, MR.T @ v)
-            content = np.real(np.abs(c) ** 2 * np.diag(RMR)) / energy
-            modes.append((lam[j], content))
+            candidates.append(j)
+        contents = self.rigid_content(system, Z[n:2 * n, candidates])
+        modes = [(lam[j], c) for j, c in zip(candidates, contents) if not np.isnan(c[0])]
         rigid = [(l, c) for l, c in modes if c.sum() > 0.5]
         # a full-span model's modes are symmetric (longitudinal content) or antisymmetric (lateral)
         lateral = [(l, c) for l, c in rigid if c[3:].sum() > c[:3].sum()]

@@ -22,6 +22,7 @@ from scipy.optimize import linear_sum_assignment
 from .aeroelastic import static_aeroelastic, linearise_coupled
 from .static import StaticSettings
 from .modes import complex_member_motion
+from .mode_tracking import mac_matrix
 from .linear import LinearStructure
 from ..errors import SolverError, InputError
 
@@ -95,13 +96,6 @@ class SweepResult:
 #: weighs the MAC with the share (_score), so that a hybrid is taken only when it correlates
 #: better than every structural eigenvalue.
 STRUCTURAL_SHARE = 0.1
-
-
-def _mac(X, Y):
-    """Modal assurance criterion matrix between the columns of X and Y."""
-    num = np.abs(X.conj().T @ Y) ** 2
-    den = np.outer(np.sum(np.abs(X) ** 2, axis=0), np.sum(np.abs(Y) ** 2, axis=0))
-    return num / np.where(den > 0, den, 1.0)
 
 
 def unloaded_reference(coupling, state, system):
@@ -344,7 +338,7 @@ def _score(X, Y, share):
     Y with structural shares share: MAC on the structural coordinates times the share (clipped
     to [0, 1]), so that among similar shapes the eigenvalue of the structure wins over one of
     the aerodynamic states."""
-    return _mac(X, Y) * np.clip(share, 0.0, 1.0)[None, :]
+    return mac_matrix(X, Y) * np.clip(share, 0.0, 1.0)[None, :]
 
 
 def _structural_start(model, system, lam, Z, share, osc, n_modes):

@@ -362,6 +362,11 @@ def test_surfaces_meeting_in_the_lattice_are_refused_naming_the_surface(changes,
     {"aero.surfaces.tail.chord": 1.0, "members.tail.start_G": [0.0, 16.0, 0.0], "members.tail.segments":
      _segments([0.0, 0.0, 1.0], 1.0)},
     {"members.tail.start_G": [0.0, 16.0, 0.0], "members.tail.segments": _segments([0.0, 0.0, -1.0], 1.0)},
+    # an end plate through the wing tip's station (the wing ends in the middle of the plate)
+    {"members.tail.start_G": [0.0, 16.0, -0.5], "members.tail.segments": _segments([0.0, 0.0, 1.0], 1.0, 3)},
+    # a tip member whose root section is twisted against the wing's tip: the chords cross at the axis
+    {"aero.surfaces.tail.chord": 1.0, "members.tail.start_G": [0.0, 16.0, 0.0], "members.tail.segments":
+     [dict(_segments([0.0, 1.0, 0.0])[0], twist_deg=[5.0, 5.0])]},
     {"aero.mirror_plane": "xz"},                                                        # a half model
     {"aero.mirror_plane": "xz", "members.tail.start_G": [10.0, 0.0, 0.0]},
 ])
@@ -390,10 +395,12 @@ def hale_with_surfaces(**changes):
 
 def test_hale_aircraft_surfaces_join_at_the_root_kinks_and_t_tail():
     """The wing's four surfaces meet at the root and the dihedral kinks, the fin's tip chord is
-    the tail halves' root chord (a T junction): all legal joins."""
+    the tail halves' root chord (a T junction): all legal joins; so is a cruciform tail (the fin
+    continuing above the tail halves' root chord)."""
     from mbs_wing.physics.aero_geometry import surface_contact, edge_points
     case = hale_with_surfaces()
     assert len(case.aero_spec().surfaces) == 6
+    assert hale_with_surfaces(**{"members.fin.segments.0.length": 3.0, "members.fin.segments.0.elements": 12})
     # the same stations straight from the kernel: no contact, and their junctions coincide
     axes, spec = case.member_axes(), case.aero_spec()
     from aero.interface import SectionFrames
@@ -413,8 +420,9 @@ def test_hale_aircraft_surfaces_join_at_the_root_kinks_and_t_tail():
       "members.right_tail.start_G": [0.2, 0.0, 0.5], "members.right_tail.attach.s": 0.5,
       "members.right_tail.segments.0.direction_G": [0.0, 0.7071067811865476, -0.7071067811865476],
       "members.left_tail.start_G": [0.2, 0.0, 0.5], "members.left_tail.attach.s": 0.5}, "aero.surfaces.right_tail"),
-    # the fin through the T-tail (the tail halves on a fin station below its tip)
-    ({"members.fin.segments.0.length": 3.0, "members.fin.segments.0.elements": 12}, "aero.surfaces.right_tail"),
+    # a tail plane put through the fin below its tip
+    ({"members.right_tail.attach": {"to": "body"}, "members.right_tail.start_G": [10.0, -1.0, 2.0]},
+     "aero.surfaces.right_tail"),
     # the left tail half folded back onto the right one
     ({"members.left_tail.segments.0.direction_G": [0.0, 1.0, 0.0]}, "aero.surfaces.left_tail"),
 ])

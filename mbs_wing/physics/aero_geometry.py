@@ -453,11 +453,26 @@ class SurfacesGeometry:
 
 # ------------------------------------------------------------------ surfaces meeting in the lattice
 def _strip_triangles(le, te):
-    """(2(n-1), 3, 3) triangles of the strips between n stations (leading / trailing edges (n, 3)):
-    strip k is [le_k, le_k+1, te_k+1] and [le_k, te_k+1, te_k] (rows 2k, 2k+1)."""
+    """(2(n-1), 3, 3) triangles [P0, P1, P2] of the strips between n stations (leading / trailing
+    edges (n, 3)): strip k is [le_k, le_k+1, te_k+1] and [le_k, te_k+1, te_k] (rows 2k, 2k+1);
+    and (2(n-1), 3) which of their edges P0P1, P1P2, P2P0 lie on the surface's outline (leading
+    and trailing edges, first and last station chords)."""
     a = np.stack([le[:-1], le[1:], te[1:]], axis=1)
     b = np.stack([le[:-1], te[1:], te[:-1]], axis=1)
-    return np.stack([a, b], axis=1).reshape(-1, 3, 3)
+    n = le.shape[0] - 1
+    outline = np.zeros((n, 2, 3), bool)
+    outline[:, 0, 0] = True                  # le_k le_k+1
+    outline[-1, 0, 1] = True                 # the last station's chord
+    outline[:, 1, 1] = True                  # te_k+1 te_k
+    outline[0, 1, 2] = True                  # the first station's chord
+    return np.stack([a, b], axis=1).reshape(-1, 3, 3), outline.reshape(-1, 3)
+
+
+def _off_outline(u, v, outline, margin):
+    """(K,) True unless the point of barycentric coordinates (u, v) (P = P0 + u P0P1 + v P0P2)
+    lies within `margin` of an outline edge of its triangle (outline (K, 3): P0P1, P1P2, P2P0)."""
+    return ~((outline[:, 0] & (np.abs(v) <= margin)) | (outline[:, 1] & (np.abs(u + v - 1) <= margin))
+             | (outline[:, 2] & (np.abs(u) <= margin)))
 
 
 def _strip_edges(le, te):
@@ -491,12 +506,13 @@ def _boxes(items):
     return np.stack([items.min(axis=1), items.max(axis=1)], axis=1)
 
 
-def _crossings(triangles, edges, margin):
+def _crossings(triangles, outline, edges, margin):
     """(K,) True where edge k (K, 2, 3) passes through the plane of triangle k (K, 3, 3) strictly
     between its ends (not within `margin`, relative, of either) at a point of the closed triangle
-    (within `margin` of its boundary); edges in the triangle's plane never (_coplanar_overlaps).
-    An edge ending on another surface (a junction) does not cross it: _vertex_crossings.
-    Moeller-Trumbore, vectorised."""
+    (within `margin` of its boundary) off the outline of its surface (outline (K, 3):
+    _strip_triangles; passing by a surface's edge is no crossing: an end plate on a wing tip);
+    edges in the triangle's plane never (_coplanar_overlaps). An edge ending on another surface
+    (a junction) does not cross it: _vertex_crossings. Moeller-Trumbore, vectorised."""
     A = triangles[:, 0]
     e1, e2 = triangles[:, 1] - A, triangles[:, 2] - A
     p0, d = edges[:, 0], edges[:, 1] - edges[:, 0]
@@ -510,7 +526,8 @@ def _crossings(triangles, edges, margin):
     qvec = cross(tvec, e1)
     v = np.einsum("kj,kj->k", d, qvec) / det
     t = np.einsum("kj,kj->k", e2, qvec) / det
-    return transverse & (u >= -margin) & (v >= -margin) & (u + v <= 1 + margin) & (t > margin) & (t < 1 - margin)
+    return transverse & (u >= -margin) & (v >= -margin) & (u + v <= 1 + margin) & (t > margin) & (t < 1 - margin) \
+        & _off_outline(u, v, outline, margin)
 
 
 def _station_neighbours(le, te):
@@ -525,11 +542,12 @@ def _station_neighbours(le, te):
     return points, points[around]
 
 
-def _vertex_crossings(triangles, points, around, tolerance, margin):
+def _vertex_crossings(triangles, outline, points, around, tolerance, margin):
     """(K,) True where station point k (K, 3) of a surface lies on the closed triangle k (K, 3, 3)
-    of another (within `tolerance`, m, of its plane) and the surface's points around it (K, 5, 3)
-    reach to both sides of that plane by more than `tolerance`: the surface passes through the
-    other there (ending at it, as at a junction, it reaches to one side only)."""
+    of another (within `tolerance`, m, of its plane), off that surface's outline (outline (K, 3)),
+    and the surface's points around it (K, 5, 3) reach to both sides of that plane by more than
+    `tolerance`: the surface passes through the other there (ending at it, as at a junction, it
+    reaches to one side only)."""
     A = triangles[:, 0]
     e1, e2 = triangles[:, 1] - A, triangles[:, 2] - A
     normal = cross(e1, e2)
@@ -540,7 +558,8 @@ def _vertex_crossings(triangles, points, around, tolerance, margin):
     r1, r2 = np.einsum("kj,kj->k", w, e1), np.einsum("kj,kj->k", w, e2)
     det = g11 * g22 - g12 ** 2
     u, v = (g22 * r1 - g12 * r2) / det, (g11 * r2 - g12 * r1) / det
-    on = (np.abs(dist) <= tolerance) & (u >= -margin) & (v >= -margin) & (u + v <= 1 + margin)
+    on = (np.abs(dist) <= tolerance) & (u >= -margin) & (v >= -margin) & (u + v <= 1 + margin) \
+        & _off_outline(u, v, outline, margin)
     side = np.einsum("kpj,kj->kp", around - A[:, None], normal)
     return on & (side.max(axis=1) > tolerance) & (side.min(axis=1) < -tolerance)
 
@@ -654,12 +673,12 @@ def _first_meeting(surface_a, surface_b, tol, margin=1e-7):
     """(strip of a, strip of b, how) of the first place two surfaces (le, te) cross or overlap
     (surface_contact), or None: only triangles, edges and points whose bounding boxes come within
     `tol` of each other are compared."""
-    (ta, (ea, sa), (pa, na)), (tb, (eb, sb), (pb, nb)) = (
+    ((ta, oa), (ea, sa), (pa, na)), ((tb, ob), (eb, sb), (pb, nb)) = (
         (_strip_triangles(*s), _strip_edges(*s), _station_neighbours(*s)) for s in (surface_a, surface_b))
     box_ta, box_tb = _boxes(ta), _boxes(tb)
-    for tri, box, edges, strips, swap in ((ta, box_ta, eb, sb, False), (tb, box_tb, ea, sa, True)):
+    for tri, outline, box, edges, strips, swap in ((ta, oa, box_ta, eb, sb, False), (tb, ob, box_tb, ea, sa, True)):
         i, k = _near(box, _boxes(edges), tol)
-        hit = np.flatnonzero(_crossings(tri[i], edges[k], margin))
+        hit = np.flatnonzero(_crossings(tri[i], outline[i], edges[k], margin))
         if hit.size:
             own, other = int(i[hit[0]]) // 2, int(strips[k[hit[0]]])
             return (other, own, "intersects {other}") if swap else (own, other, "intersects {other}")
@@ -668,10 +687,11 @@ def _first_meeting(surface_a, surface_b, tol, margin=1e-7):
     if hit.size:
         return int(i[hit[0]]) // 2, int(k[hit[0]]) // 2, "overlaps {other}"
     # a surface passing through the other at one of its stations (no edge crosses inside a strip)
-    for tri, box, (points, around), swap in ((ta, box_ta, (pb, nb), False), (tb, box_tb, (pa, na), True)):
+    for tri, outline, box, (points, around), swap in ((ta, oa, box_ta, (pb, nb), False),
+                                                      (tb, ob, box_tb, (pa, na), True)):
         n = points.shape[0] // 2
         i, k = _near(box, np.stack([points, points], axis=1), tol)
-        hit = np.flatnonzero(_vertex_crossings(tri[i], points[k], around[k], tol, margin))
+        hit = np.flatnonzero(_vertex_crossings(tri[i], outline[i], points[k], around[k], tol, margin))
         if hit.size:
             own, station = int(i[hit[0]]) // 2, min(int(k[hit[0]]) % n, n - 2)
             return (station, own, "intersects {other}") if swap else (own, station, "intersects {other}")

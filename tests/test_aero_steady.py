@@ -288,7 +288,7 @@ def test_curved_wing_split_into_joined_surfaces_has_the_one_surface_loads(mirror
     gain equal the one-surface lattice's, since the chordwise vortex segments at the junction are
     one vortex line shared by the two end strips. On a curved wing these segments carry a normal
     force (rho Gamma V x dl has a component along the tilted normals): kept one-sided, the end
-    strips' normal forces were off by 0.42 % of the largest. Independent reference: the same
+    strips' normal forces would be off by 0.42 % of the largest. Independent reference: the same
     lattice as one surface. Measured 9.6e-15 of the largest force; tolerance 1e-12."""
     from aero.vlm_steady_gain import steady_normalwash_gain
     from aero.vlm_steady import joined_edges

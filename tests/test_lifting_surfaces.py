@@ -443,8 +443,8 @@ def test_split_wing_in_one_lattice_equals_the_one_member_wing_vlm(geometry):
     1 rad/s, 27 / 28 with the wake modes) about it. Measured: tip 1.1e-11 (reference) / 1.5e-13
     (deformed) relative, the static solver's tolerance 1e-10; eigenvalues 1.0e-6 / 3.8e-6 relative
     at worst (wake modes, whose balanced wake reductions differ with the panel order; the
-    structural ones 2.8e-7); tolerance 1e-10 / 1e-5. (Before the junction's segments were shared
-    between the two end strips, the deformed split wing's tip differed by 3.0e-4.)"""
+    structural ones 2.8e-7); tolerance 1e-10 / 1e-5. (With the junction's segments kept each on
+    its own surface's end strip, the deformed split wing's tip would differ by 3.0e-4.)"""
     import scipy.linalg as sl
 
     def solve(model, members):

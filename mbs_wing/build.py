@@ -470,6 +470,32 @@ class Case:
             to = m["attach"]["to"]
             attachment_node(axes[to], axes[name], m["attach"]["s"], to, f"members.{name}")
 
+    def check_surfaces(self):
+        """The lifting surfaces (the [aero] member and each [aero.surfaces.<name>]) neither cross
+        nor overlap each other in the undeformed lattice, nor meet at a station with their chords
+        the other way; with mirror_plane 'xz' not their mirror images either
+        (aero_geometry.surface_contact: sharing a station line at a junction is allowed).
+        InputError naming the later surface's table (aero.member for the [aero] member and its
+        image)."""
+        aero = self.data.get("aero")
+        if not aero or (not aero["surfaces"] and aero["mirror_plane"] != "xz"):
+            return
+        spec = self.aero_spec()
+        axes = self.member_axes()
+        surfaces = [("aero.member", f"the [aero] surface (member {spec.member!r})", spec)] + [
+            (f"aero.surfaces.{sf.name}", f"surface {sf.name!r} (member {sf.member!r})", sf) for sf in spec.surfaces]
+        le, te = [], []
+        for _, _, surface in surfaces:
+            axis = axes[surface.member]
+            chord, ref = surface.distribution(axis.s)
+            edges = edge_points(SectionFrames.from_rotations(axis.r_G, axis.C_GS, chord, ref))
+            le.append(edges[0])
+            te.append(edges[1])
+        contact = surface_contact(le, te, aero["mirror_plane"] if aero["mirror_plane"] == "xz" else None)
+        if contact is not None:
+            k, line = describe_contact(contact, [label for _, label, _ in surfaces])
+            raise InputError(surfaces[k][0], line)
+
     def vlm_panels(self, elements=None, n_chordwise=None, wake_length_chords=None):
         """(bound, wake, spanwise, chordwise wake) panel counts of the VLM of the aero member at
         the mesh refined to `elements` (the wake panels are the aerodynamic states)."""
@@ -518,32 +544,6 @@ class Case:
                                      f"{settings['type']!r}")
 
     # ------------------------------------------------------------------ metadata
-    def check_surfaces(self):
-        """The lifting surfaces (the [aero] member and each [aero.surfaces.<name>]) neither cross
-        nor overlap each other in the undeformed lattice, nor meet at a station with their chords
-        the other way; with mirror_plane 'xz' not their mirror images either
-        (aero_geometry.surface_contact: sharing a station line at a junction is allowed).
-        InputError naming the later surface's table (aero.member for the [aero] member and its
-        image)."""
-        aero = self.data.get("aero")
-        if not aero or (not aero["surfaces"] and aero["mirror_plane"] != "xz"):
-            return
-        spec = self.aero_spec()
-        axes = self.member_axes()
-        surfaces = [("aero.member", f"the [aero] surface (member {spec.member!r})", spec)] + [
-            (f"aero.surfaces.{sf.name}", f"surface {sf.name!r} (member {sf.member!r})", sf) for sf in spec.surfaces]
-        le, te = [], []
-        for _, _, surface in surfaces:
-            axis = axes[surface.member]
-            chord, ref = surface.distribution(axis.s)
-            edges = edge_points(SectionFrames.from_rotations(axis.r_G, axis.C_GS, chord, ref))
-            le.append(edges[0])
-            te.append(edges[1])
-        contact = surface_contact(le, te, aero["mirror_plane"] if aero["mirror_plane"] == "xz" else None)
-        if contact is not None:
-            k, line = describe_contact(contact, [label for _, label, _ in surfaces])
-            raise InputError(surfaces[k][0], line)
-
     def fingerprint(self, analysis, settings, version):
         """Hash (16 hex digits) of everything an analysis' results depend on: the model, aero and
         flight tables (not the metadata or references), its effective settings and the package

@@ -228,16 +228,16 @@ def bound_segments(lattice: Lattice) -> BoundSegments:
         n_seg += M * Ns + M * (Ns + 1)
     cat = np.concatenate
     plus_a, minus_a, mid_a = cat(plus), cat(minus), np.vstack(mids)
-    strip_a, sw_a, panel_a, pw_a = np.vstack(strip), np.vstack(sw), np.vstack(panel), np.vstack(pw)
+    seg_strip, seg_strip_w, seg_panel, seg_panel_w = np.vstack(strip), np.vstack(sw), np.vstack(panel), np.vstack(pw)
     joined = []
     for a, b in _junction_pairs(lattice, joined_edges(lattice), {e: v[1] for e, v in end_legs.items()}):
-        (legs_a, strip_a0, panels_a), (legs_b, strip_b0, panels_b) = end_legs[a], end_legs[b]
+        (legs_a, end_strip_a, panels_a), (legs_b, end_strip_b, panels_b) = end_legs[a], end_legs[b]
         joined.append(np.column_stack([legs_a, legs_b]))
         for legs in (legs_a, legs_b):
-            strip_a[legs] = (strip_a0, strip_b0)
-            sw_a[legs] = 0.5
-            panel_a[legs] = np.column_stack([panels_a, panels_b])
-            pw_a[legs] = 0.5
+            seg_strip[legs] = (end_strip_a, end_strip_b)
+            seg_strip_w[legs] = 0.5
+            seg_panel[legs] = np.column_stack([panels_a, panels_b])
+            seg_panel_w[legs] = 0.5
     if lattice.mirror_plane == "xz":
         # chordwise segments in the symmetry plane cancel with their images (zero net
         # circulation): no bound force on them
@@ -248,8 +248,8 @@ def bound_segments(lattice: Lattice) -> BoundSegments:
         plus_a[onplane] = -1
         minus_a[onplane] = -1
     return BoundSegments(mid_G=mid_a, dl_G=np.vstack(dls), plus=plus_a,
-                         minus=minus_a, strip=strip_a, strip_w=sw_a,
-                         panel=panel_a, panel_w=pw_a, spanwise=cat(span),
+                         minus=minus_a, strip=seg_strip, strip_w=seg_strip_w,
+                         panel=seg_panel, panel_w=seg_panel_w, spanwise=cat(span),
                          surf=cat(surf), kj=np.vstack(kj),
                          joined=np.vstack(joined) if joined else np.zeros((0, 2), int))
 

@@ -19,6 +19,7 @@ import numpy as np
 
 from aero.atmosphere import eas_to_tas, isa, prandtl_glauert_factor
 from aero.errors import AeroInputError
+from aero.interface import SectionFrames
 from aero.section_polar import SectionPolar
 from aero.strip import StripTheory
 from aero.vlm_unsteady import WakeSettings, wake_edges
@@ -29,6 +30,7 @@ from .physics.aero_coupling import AeroCoupling, FlowCondition
 from .physics.aero_models import (StripSettings, VLMSettings, make_operator, nonlinear_strip_model, stacked_operator,
                                   downwash_mixing,
                                   nonlinear_vlm_model)
+from .physics.aero_geometry import describe_contact, edge_points, surface_contact
 from .physics.controls import ControlSurface, check_overlap, strip_gains
 from .physics.flight import FreeFlight, PointDrag, Propulsor, TrimSettings
 from .physics.geometry import ArcSegment, StraightSegment, discretise_axis
@@ -319,6 +321,7 @@ class Case:
         case.check_arc_lengths()
         case.check_controls()
         case.check_attachments()
+        case.check_surfaces()
         if case.has_aero:
             check_strip_settings(case.aero_spec().strip)
         case.check_closed_form_references()
@@ -326,6 +329,7 @@ class Case:
         if data["root"].get("full_span") and data["root"].get("symmetric_half"):
             case.data = full_span_data(data)
             case.check_elements()
+            case.check_controls()
         return case
 
     def for_analysis(self, settings):
@@ -339,6 +343,7 @@ class Case:
             other = copy.copy(self)
             other.data = full_span_data(self.data)
             other.check_elements()
+            other.check_controls()
             self._full_span_case = cached = (self.data, other)
         return cached[1]
 
@@ -459,6 +464,32 @@ class Case:
                 continue
             to = m["attach"]["to"]
             attachment_node(axes[to], axes[name], m["attach"]["s"], to, f"members.{name}")
+
+    def check_surfaces(self):
+        """The lifting surfaces (the [aero] member and each [aero.surfaces.<name>]) neither cross
+        nor overlap each other in the undeformed lattice, nor meet at a station with their chords
+        the other way; with mirror_plane 'xz' not their mirror images either
+        (aero_geometry.surface_contact: sharing a station line at a junction is allowed).
+        InputError naming the later surface's table (aero.member for the [aero] member and its
+        image)."""
+        aero = self.data.get("aero")
+        if not aero or (not aero["surfaces"] and aero["mirror_plane"] != "xz"):
+            return
+        spec = self.aero_spec()
+        axes = self.member_axes()
+        surfaces = [("aero.member", f"the [aero] surface (member {spec.member!r})", spec)] + [
+            (f"aero.surfaces.{sf.name}", f"surface {sf.name!r} (member {sf.member!r})", sf) for sf in spec.surfaces]
+        le, te = [], []
+        for _, _, surface in surfaces:
+            axis = axes[surface.member]
+            chord, ref = surface.distribution(axis.s)
+            edges = edge_points(SectionFrames.from_rotations(axis.r_G, axis.C_GS, chord, ref))
+            le.append(edges[0])
+            te.append(edges[1])
+        contact = surface_contact(le, te, aero["mirror_plane"] if aero["mirror_plane"] == "xz" else None)
+        if contact is not None:
+            k, line = describe_contact(contact, [label for _, label, _ in surfaces])
+            raise InputError(surfaces[k][0], line)
 
     def vlm_panels(self, elements=None, n_chordwise=None, wake_length_chords=None):
         """(bound, wake, spanwise, chordwise wake) panel counts of the VLM of the aero member at
@@ -816,6 +847,7 @@ class Case:
         f = self.data.get("flight")
         if not f or not self.data.get("aero"):
             raise InputError(where, "free-flight analyses need [flight] and [aero] tables")
+        self.check_antisymmetric_controls()
         t = f["trim"]
         # angles (alpha, flap) in degrees in the case, radians in TrimSettings; thrust in N
         to_si = {"alpha": np.radians, "thrust": float, "flap": np.radians}
@@ -917,13 +949,14 @@ class Case:
         """Members carrying aerodynamic strips (the [aero] member)."""
         return [self.data["aero"]["member"]] if self.has_aero else []
 
-    def _gains(self, axes):
-        """name -> (N,) strip gains of the controls on member axes (AxisDiscretisation per member):
-        strip centres at the element midpoints, the symmetry plane through the [root] point."""
+    def _gains(self, axes, controls=None):
+        """name -> (N,) strip gains of the controls (default: all of the case's) on member axes
+        (AxisDiscretisation per member): strip centres at the element midpoints, the symmetry plane
+        through the [root] point."""
         root = axes[self.root_member]
         y_plane = float(np.interp(self.data["root"]["s"], root.s, root.r_G[:, 1]))
         gains = {}
-        for c in self.control_surfaces():
+        for c in self.control_surfaces() if controls is None else controls:
             axis = axes[c.member]
             gains[c.name] = strip_gains(c, 0.5 * (axis.s[:-1] + axis.s[1:]), 0.5 * (axis.r_G[:-1] + axis.r_G[1:]),
                                         y_plane, self._control_field(c.name))
@@ -944,10 +977,27 @@ class Case:
             return "aero.mirror_plane 'xz'"
         return None
 
+    def check_antisymmetric_controls(self):
+        """InputError naming controls.<name>.antisymmetric when this case is a half model
+        (half_model_field) with an antisymmetric control: a half model has no antisymmetric motion.
+        Checked where the controls are flown (flight_spec: the free-flight analyses' checks when the
+        case is read, on case.for_analysis, which with the analysis' `full_span = true` is the
+        mirrored full-span aircraft), so a half case may hold ailerons for its full-span analyses."""
+        half = self.half_model_field()
+        if not half:
+            return
+        for c in self.control_surfaces():
+            if c.antisymmetric:
+                raise InputError(f"{self._control_field(c.name)}.antisymmetric", f"a half model ({half}) has no "
+                                 "antisymmetric motion: an antisymmetric control needs a full-span model (the "
+                                 "analysis' full_span = true or [root] full_span = true)")
+
     def check_controls(self):
         """Each control surface on a lifting member, its s_range within the member and covering a
-        strip centre, antisymmetric ones only on a full-span model (neither root.symmetric_half nor
-        aero.mirror_plane 'xz') with mirror-image strips, no strip carrying two controls."""
+        strip centre, antisymmetric ones with mirror-image strips, no strip carrying two controls.
+        On a half model (half_model_field) the antisymmetric ones are checked on the full-span
+        aircraft mirrored from it (for_analysis), and refused where the half model flies them
+        (check_antisymmetric_controls)."""
         controls = self.control_surfaces()
         if not controls:
             return
@@ -973,10 +1023,9 @@ class Case:
                 nearest = s_mid[np.argmin(np.abs(s_mid - 0.5 * (lo + hi)))]
                 raise InputError(where, f"[{lo:g}, {hi:g}] m contains no strip centre of {c.member!r} (the nearest "
                                  f"is at {nearest:.6g} m)")
-            if c.antisymmetric and half:
-                raise InputError(f"{table}.antisymmetric", f"a half model ({half}) has no antisymmetric motion: an "
-                                 "antisymmetric control needs a full-span model")
-        gains = self._gains(axes)
+        if half:    # the half model's strips have no mirror images: its antisymmetric controls fly mirrored
+            controls = [c for c in controls if not c.antisymmetric]
+        gains = self._gains(axes, controls)
         for member in {c.member for c in controls}:
             check_overlap({c.name: gains[c.name] for c in controls if c.member == member}, "controls")
 

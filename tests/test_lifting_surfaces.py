@@ -3,10 +3,13 @@
 Expected numbers come from outside the code under test: the same wing built as one member (no
 joints, no surfaces: the long-verified single-member path), and closed-form strip theory for a
 stiff wing with a separate tail plane."""
+import tomllib
 from dataclasses import replace
 
 import numpy as np
 import pytest
+
+from conftest import apply_overrides
 
 from mbs_wing.physics.sections import Section
 from mbs_wing.physics.geometry import StraightSegment
@@ -16,6 +19,7 @@ from mbs_wing.physics.aeroelastic import static_aeroelastic, linearise_coupled
 from mbs_wing.physics.aero_models import make_operator, stacked_operator
 from mbs_wing.physics.static import StaticSettings
 from mbs_wing.physics.stability import sweep
+from mbs_wing.pipeline import validate_case
 
 # Patil, Hodges & Cesnik 2001 wing: half span 16 m, chord 1 m, reference axis at 50 % chord
 PATIL = dict(GJ=1.0e4, EI_flat=2.0e4, EI_chord=4.0e6, mass_per_length=0.75, inertia_x=0.1)
@@ -181,16 +185,7 @@ type = "modes"
 
 
 def wing_tail(**changes):
-    import tomllib
-    from mbs_wing.pipeline import validate_case
-    raw = tomllib.loads(WING_TAIL)
-    for path, value in changes.items():
-        table = raw
-        *head, key = path.split(".")
-        for k in head:
-            table = table[k]
-        table[key] = value
-    return validate_case(raw, name="wing_tail")
+    return validate_case(apply_overrides(tomllib.loads(WING_TAIL), changes), name="wing_tail")
 
 
 def test_case_wing_and_tail_surface_with_downwash_against_closed_form():
@@ -229,8 +224,6 @@ def test_bad_surfaces_name_the_field(changes, field):
 
 def test_two_surfaces_on_one_member_name_the_field():
     from mbs_wing.errors import InputError
-    import tomllib
-    from mbs_wing.pipeline import validate_case
     raw = tomllib.loads(WING_TAIL)
     raw["aero"]["surfaces"]["stabiliser"] = dict(raw["aero"]["surfaces"]["tail"])
     with pytest.raises(InputError) as e:
@@ -328,20 +321,137 @@ def test_overlapping_surfaces_in_one_lattice_are_refused_naming_the_field():
     assert e.value.field == "aero.surfaces"
 
 
-def test_split_wing_in_one_lattice_equals_the_one_member_wing_vlm():
-    """The split wing (two joined members, two surfaces of one lattice, VLM on the reference
-    geometry) against the one-member wing: static tip deflection at 3 deg, 25 m/s and the coupled
-    oscillatory eigenvalues (above 1 rad/s, 27 with the wake modes) about it. Measured: tip 1.0e-11,
-    eigenvalues 1.0e-6 relative at worst (a wake mode; 1.2e-7 of the largest); tolerance 1e-6 / 1e-5. (Under the 'deformed' rule the two lattices differ at the
-    junction: each surface takes its end stations' span direction one-sided, so a curved wing's
-    lattice kinks there; 3e-4 on the tip deflection of this case.)"""
+# ------------------------------------------------------------------ surfaces meeting in the lattice
+def _segments(direction, length=3.0, elements=4):
+    return [{"type": "straight", "length": length, "direction_G": direction, "elements": elements, "section": "s"}]
+
+
+@pytest.mark.parametrize("changes, message", [
+    # a fin put through the wing (its station at the wing's plane: no edge crosses inside a strip)
+    ({"members.tail.start_G": [0.0, 2.0, -0.5], "members.tail.segments": _segments([0.0, 0.0, 1.0], 1.0)},
+     "intersects the [aero] surface"),
+    # the same fin between stations of both
+    ({"members.tail.start_G": [0.1, 3.0, -0.45], "members.tail.segments": _segments([0.0, 0.0, 1.0], 1.0, 3)},
+     "intersects the [aero] surface"),
+    ({"members.tail.start_G": [0.0, 4.0, 0.0]}, "overlaps the [aero] surface"),            # in the wing's plane
+    ({"members.tail.start_G": [0.0, 0.0, 0.0], "aero.surfaces.tail.chord": 1.0}, "overlaps"),   # on the wing
+    # continuing the wing at its tip with the chord reversed
+    ({"members.tail.start_G": [0.0, 16.0, 0.0], "members.tail.chord_direction_G": [-1.0, 0.0, 0.0],
+      "aero.surfaces.tail.chord": 1.0}, "at a station with its chord the other way"),
+    # half models: a surface across the symmetry plane, in it, over the image of another
+    ({"aero.mirror_plane": "xz", "members.tail.start_G": [10.0, -1.5, 0.0]}, "crosses the symmetry plane"),
+    ({"aero.mirror_plane": "xz", "members.tail.segments": _segments([0.0, 0.0, 1.0])}, "lies in the symmetry plane"),
+    ({"aero.mirror_plane": "xz", "members.tail.start_G": [0.0, -4.0, 0.0],
+      "members.tail.segments": _segments([0.0, -1.0, 0.0])}, "the mirror image of surface 'tail'"),
+])
+def test_surfaces_meeting_in_the_lattice_are_refused_naming_the_surface(changes, message):
+    """Crafted overlaps of the wing and tail case, refused when the case is read (before anything
+    is built), one line naming the later surface's table."""
+    from mbs_wing.errors import InputError
+    with pytest.raises(InputError) as e:
+        wing_tail(**changes)
+    assert e.value.field == "aero.surfaces.tail"
+    assert message in str(e.value) and "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize("changes", [
+    {"aero.surfaces.tail.chord": 1.0, "members.tail.start_G": [0.0, 16.0, 0.0]},    # a tip member in line
+    {"aero.surfaces.tail.chord": 1.0, "members.tail.start_G": [0.0, 16.0, 0.0],      # a dihedral tip
+     "members.tail.segments": _segments([0.0, 0.9396926207859084, 0.3420201433256687])},
+    # a winglet standing up from the tip station, a fin under the wing tip with a shorter chord
+    {"aero.surfaces.tail.chord": 1.0, "members.tail.start_G": [0.0, 16.0, 0.0], "members.tail.segments":
+     _segments([0.0, 0.0, 1.0], 1.0)},
+    {"members.tail.start_G": [0.0, 16.0, 0.0], "members.tail.segments": _segments([0.0, 0.0, -1.0], 1.0)},
+    # an end plate through the wing tip's station (the wing ends in the middle of the plate)
+    {"members.tail.start_G": [0.0, 16.0, -0.5], "members.tail.segments": _segments([0.0, 0.0, 1.0], 1.0, 3)},
+    # a tip member whose root section is twisted against the wing's tip: the chords cross at the axis
+    {"aero.surfaces.tail.chord": 1.0, "members.tail.start_G": [0.0, 16.0, 0.0], "members.tail.segments":
+     [dict(_segments([0.0, 1.0, 0.0])[0], twist_deg=[5.0, 5.0])]},
+    {"aero.mirror_plane": "xz"},                                                        # a half model
+    {"aero.mirror_plane": "xz", "members.tail.start_G": [10.0, 0.0, 0.0]},
+])
+def test_surfaces_joined_at_a_station_or_apart_are_accepted(changes):
+    assert wing_tail(**changes).aero_spec().surfaces[0].member == "tail"
+
+
+HALE_SURFACES = {"right_wing_tip": (1.0, 0.3), "left_wing": (1.0, 0.3), "left_wing_tip": (1.0, 0.3),
+                 "fin": (0.5, 0.5), "right_tail": (0.5, 0.5), "left_tail": (0.5, 0.5)}
+
+
+def hale_with_surfaces(**changes):
+    """SHARPy's HALE aircraft structure (cases/hale_aircraft.toml: wing halves with dihedral tip
+    members, fin on the fuselage, T-tail halves on the fin tip) with every lifting member a surface
+    of its own (chord, reference axis of SHARPy's generator), and dotted-path overrides."""
+    from pathlib import Path
+    raw = tomllib.loads((Path(__file__).parents[1] / "cases" / "hale_aircraft.toml").read_text())
+    raw["aero"] = {"member": "right_wing", "chord": 1.0, "reference_axis_chord": 0.3, "density": 1.225,
+                   "surfaces": {name: {"member": name, "chord": c, "reference_axis_chord": r}
+                                for name, (c, r) in HALE_SURFACES.items()}}
+    for key in ("references", "analyses"):
+        raw.pop(key, None)
+    raw["analyses"] = {"modes": {"type": "modes"}}
+    return validate_case(apply_overrides(raw, changes), name="hale_surfaces")
+
+
+def test_hale_aircraft_surfaces_join_at_the_root_kinks_and_t_tail():
+    """The wing's four surfaces meet at the root and the dihedral kinks, the fin's tip chord is
+    the tail halves' root chord (a T junction): all legal joins; so is a cruciform tail (the fin
+    continuing above the tail halves' root chord)."""
+    from mbs_wing.physics.aero_geometry import surface_contact, edge_points
+    case = hale_with_surfaces()
+    assert len(case.aero_spec().surfaces) == 6
+    assert hale_with_surfaces(**{"members.fin.segments.0.length": 3.0, "members.fin.segments.0.elements": 12})
+    # the same stations straight from the kernel: no contact, and their junctions coincide
+    axes, spec = case.member_axes(), case.aero_spec()
+    from aero.interface import SectionFrames
+    edges = [edge_points(SectionFrames.from_rotations(axes[s.member].r_G, axes[s.member].C_GS,
+                                                      *s.distribution(axes[s.member].s)))
+             for s in (spec, *spec.surfaces)]
+    assert surface_contact([e[0] for e in edges], [e[1] for e in edges]) is None
+    fin, right_tail = edges[4], edges[5]
+    np.testing.assert_allclose(fin[0][-1], right_tail[0][0], atol=1e-12)
+
+
+@pytest.mark.parametrize("changes, field", [
+    # the T-tail's plane put through the wing: a short fin right behind the wing root, anhedral tail
+    # halves reaching down through the wing's plane
+    ({"members.fuselage.segments.0.length": 0.2, "members.fin.start_G": [0.2, 0.0, 0.0],
+      "members.fin.attach.s": 0.2, "members.fin.segments.0.length": 0.5,
+      "members.right_tail.start_G": [0.2, 0.0, 0.5], "members.right_tail.attach.s": 0.5,
+      "members.right_tail.segments.0.direction_G": [0.0, 0.7071067811865476, -0.7071067811865476],
+      "members.left_tail.start_G": [0.2, 0.0, 0.5], "members.left_tail.attach.s": 0.5}, "aero.surfaces.right_tail"),
+    # a tail plane put through the fin below its tip
+    ({"members.right_tail.attach": {"to": "body"}, "members.right_tail.start_G": [10.0, -1.0, 2.0]},
+     "aero.surfaces.right_tail"),
+    # the left tail half folded back onto the right one
+    ({"members.left_tail.segments.0.direction_G": [0.0, 1.0, 0.0]}, "aero.surfaces.left_tail"),
+])
+def test_hale_aircraft_crafted_overlaps_are_refused_naming_the_surface(changes, field):
+    from mbs_wing.errors import InputError
+    with pytest.raises(InputError) as e:
+        hale_with_surfaces(**changes)
+    assert e.value.field == field
+    assert ("intersects" in str(e.value) or "overlaps" in str(e.value)) and "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize("geometry", ["reference", "deformed"])
+def test_split_wing_in_one_lattice_equals_the_one_member_wing_vlm(geometry):
+    """The split wing (two joined members, two surfaces of one lattice, VLM) against the
+    one-member wing on the reference geometry and under the 'deformed' rule (the lattice rebuilt
+    on the curved wing, where the chordwise vortex segments at the junction carry a normal-force
+    share): static tip deflection at 3 deg, 25 m/s and the coupled oscillatory eigenvalues (above
+    1 rad/s, 27 / 28 with the wake modes) about it. Measured: tip 1.1e-11 (reference) / 1.5e-13
+    (deformed) relative, the static solver's tolerance 1e-10; eigenvalues 1.0e-6 / 3.8e-6 relative
+    at worst (wake modes, whose balanced wake reductions differ with the panel order; the
+    structural ones 2.8e-7); tolerance 1e-10 / 1e-5. (With the junction's segments kept each on
+    its own surface's end strip, the deformed split wing's tip would differ by 3.0e-4.)"""
     import scipy.linalg as sl
 
     def solve(model, members):
         several = len(members) > 1
         operator = make_operator(model, members if several else members[0], "vlm", [1.0] * len(members) if several
                                  else 1.0, [0.5] * len(members) if several else 0.5, n_chordwise=2,
-                                 mirror_plane="xz", geometry="reference", wake_length_chords=10.0)
+                                 mirror_plane="xz", geometry=geometry, wake_length_chords=10.0)
         cp = AeroCoupling(model, members if several else members[0], flow_at(25.0, 3.0), operator)
         state = static_aeroelastic(cp, StaticSettings(n_steps=5, relative_tolerance=1e-10)).state
         lam = sl.eigvals(*(lambda s: (s.A, s.E))(linearise_coupled(cp, state)))
@@ -349,6 +459,6 @@ def test_split_wing_in_one_lattice_equals_the_one_member_wing_vlm():
         return model.tip_displacement(members[-1]), np.sort_complex(lam)
     tip1, lam1 = solve(one_member_wing(), ["wing"])
     tip2, lam2 = solve(two_member_wing(), ["inner", "outer"])
-    np.testing.assert_allclose(tip2, tip1, rtol=0, atol=1e-6 * np.linalg.norm(tip1))
+    np.testing.assert_allclose(tip2, tip1, rtol=0, atol=1e-10 * np.linalg.norm(tip1))
     assert lam1.size == lam2.size >= 4
     np.testing.assert_allclose(lam2, lam1, rtol=1e-5)

@@ -451,30 +451,274 @@ class SurfacesGeometry:
             p.check_folds(s, where)
 
 
-def check_surface_overlap(sections, members, where="aero.surfaces"):
-    """InputError naming the second surface's member when two surfaces' lattices overlap: a strip
-    centre (mid leading / trailing edge) of one lies inside a strip of the other, in that strip's
-    plane (within 1e-3 of its mean chord off it)."""
-    def strips(s):
-        le, te = edge_points(s)
-        return le[:-1], le[1:], te[:-1], te[1:]
-    for i in range(len(sections)):
-        for j in range(len(sections)):
-            if i == j:
+# ------------------------------------------------------------------ surfaces meeting in the lattice
+def _strip_triangles(le, te):
+    """(2(n-1), 3, 3) triangles [P0, P1, P2] of the strips between n stations (leading / trailing
+    edges (n, 3)): strip k is [le_k, le_k+1, te_k+1] and [le_k, te_k+1, te_k] (rows 2k, 2k+1);
+    and (2(n-1), 3) which of their edges P0P1, P1P2, P2P0 lie on the surface's outline (leading
+    and trailing edges, first and last station chords)."""
+    a = np.stack([le[:-1], le[1:], te[1:]], axis=1)
+    b = np.stack([le[:-1], te[1:], te[:-1]], axis=1)
+    n = le.shape[0] - 1
+    outline = np.zeros((n, 2, 3), bool)
+    outline[:, 0, 0] = True                  # le_k le_k+1
+    outline[-1, 0, 1] = True                 # the last station's chord
+    outline[:, 1, 1] = True                  # te_k+1 te_k
+    outline[0, 1, 2] = True                  # the first station's chord
+    return np.stack([a, b], axis=1).reshape(-1, 3, 3), outline.reshape(-1, 3)
+
+
+def _off_outline(u, v, outline, margin):
+    """(K,) True unless the point of barycentric coordinates (u, v) (P = P0 + u P0P1 + v P0P2)
+    lies within `margin` of an outline edge of its triangle (outline (K, 3): P0P1, P1P2, P2P0)."""
+    return ~((outline[:, 0] & (np.abs(v) <= margin)) | (outline[:, 1] & (np.abs(u + v - 1) <= margin))
+             | (outline[:, 2] & (np.abs(u) <= margin)))
+
+
+def _strip_edges(le, te):
+    """(E, 2, 3) edges of the strips' triangles (leading and trailing edges, station chords,
+    diagonals) and (E,) the strip of each."""
+    n = le.shape[0] - 1
+    k = np.arange(n)
+    edges = np.concatenate([np.stack([le[:-1], le[1:]], 1), np.stack([te[:-1], te[1:]], 1),
+                            np.stack([le[:-1], te[:-1]], 1), np.stack([le[:-1], te[1:]], 1),
+                            np.stack([le[-1:], te[-1:]], 1)])
+    return edges, np.concatenate([k, k, k, k, [n - 1]])
+
+
+def _near(boxes_a, boxes_b, tolerance, block=4_000_000):
+    """(ia, ib) the pairs of items whose bounding boxes (lo, hi) (A, 2, 3) and (B, 2, 3) come
+    within `tolerance` of each other (only these can meet), in blocks of about `block` pairs."""
+    rows = max(1, block // max(1, boxes_b.shape[0]))
+    ia, ib = [], []
+    for start in range(0, boxes_a.shape[0], rows):
+        a = boxes_a[start:start + rows]
+        near = np.all((a[:, None, 0] <= boxes_b[None, :, 1] + tolerance)
+                      & (boxes_b[None, :, 0] <= a[:, None, 1] + tolerance), axis=2)
+        i, k = np.nonzero(near)
+        ia.append(i + start)
+        ib.append(k)
+    return np.concatenate(ia), np.concatenate(ib)
+
+
+def _boxes(items):
+    """(n, 2, 3) bounding boxes (lo, hi) of items (n, k, 3)."""
+    return np.stack([items.min(axis=1), items.max(axis=1)], axis=1)
+
+
+def _crossings(triangles, outline, edges, margin):
+    """(K,) True where edge k (K, 2, 3) passes through the plane of triangle k (K, 3, 3) strictly
+    between its ends (not within `margin`, relative, of either) at a point of the closed triangle
+    (within `margin` of its boundary) off the outline of its surface (outline (K, 3):
+    _strip_triangles; passing by a surface's edge is no crossing: an end plate on a wing tip);
+    edges in the triangle's plane never (_coplanar_overlaps). An edge ending on another surface
+    (a junction) does not cross it: _vertex_crossings. Moeller-Trumbore, vectorised."""
+    A = triangles[:, 0]
+    e1, e2 = triangles[:, 1] - A, triangles[:, 2] - A
+    p0, d = edges[:, 0], edges[:, 1] - edges[:, 0]
+    pvec = cross(d, e2)
+    det = np.einsum("kj,kj->k", e1, pvec)
+    size = np.linalg.norm(d, axis=-1) * np.linalg.norm(e1, axis=-1) * np.linalg.norm(e2, axis=-1)
+    transverse = np.abs(det) > 1e-9 * size
+    det = np.where(transverse, det, 1.0)
+    tvec = p0 - A
+    u = np.einsum("kj,kj->k", tvec, pvec) / det
+    qvec = cross(tvec, e1)
+    v = np.einsum("kj,kj->k", d, qvec) / det
+    t = np.einsum("kj,kj->k", e2, qvec) / det
+    return transverse & (u >= -margin) & (v >= -margin) & (u + v <= 1 + margin) & (t > margin) & (t < 1 - margin) \
+        & _off_outline(u, v, outline, margin)
+
+
+def _station_neighbours(le, te):
+    """(2n, 3) station points (le then te) and (2n, 5, 3) the points around each: both points of
+    the stations before and after it and its chord partner."""
+    n = le.shape[0]
+    points = np.vstack([le, te])
+    k = np.arange(n)
+    up, down = np.minimum(k + 1, n - 1), np.maximum(k - 1, 0)
+    around = np.vstack([np.stack([down, up, n + down, n + up, n + k], axis=1),
+                        np.stack([down, up, n + down, n + up, k], axis=1)])
+    return points, points[around]
+
+
+def _vertex_crossings(triangles, outline, points, around, tolerance, margin):
+    """(K,) True where station point k (K, 3) of a surface lies on the closed triangle k (K, 3, 3)
+    of another (within `tolerance`, m, of its plane), off that surface's outline (outline (K, 3)),
+    and the surface's points around it (K, 5, 3) reach to both sides of that plane by more than
+    `tolerance`: the surface passes through the other there (ending at it, as at a junction, it
+    reaches to one side only)."""
+    A = triangles[:, 0]
+    e1, e2 = triangles[:, 1] - A, triangles[:, 2] - A
+    normal = cross(e1, e2)
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    w = points - A
+    dist = np.einsum("kj,kj->k", w, normal)
+    g11, g12, g22 = (np.einsum("kj,kj->k", a, b) for a, b in ((e1, e1), (e1, e2), (e2, e2)))
+    r1, r2 = np.einsum("kj,kj->k", w, e1), np.einsum("kj,kj->k", w, e2)
+    det = g11 * g22 - g12 ** 2
+    u, v = (g22 * r1 - g12 * r2) / det, (g11 * r2 - g12 * r1) / det
+    on = (np.abs(dist) <= tolerance) & (u >= -margin) & (v >= -margin) & (u + v <= 1 + margin) \
+        & _off_outline(u, v, outline, margin)
+    side = np.einsum("kpj,kj->kp", around - A[:, None], normal)
+    return on & (side.max(axis=1) > tolerance) & (side.min(axis=1) < -tolerance)
+
+
+def _coplanar_overlaps(ta, tb, tolerance):
+    """(K,) True where triangles ta[k] and tb[k] (K, 3, 3) lie in one plane (within `tolerance`,
+    m) and their interiors overlap by more than `tolerance` (separating axes of their six edges:
+    two triangles sharing an edge touch, they do not overlap)."""
+    e1, e2 = ta[:, 1] - ta[:, 0], ta[:, 2] - ta[:, 0]
+    n = cross(e1, e2)
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    off = np.einsum("kj,kpj->kp", n, tb - ta[:, :1])
+    out = np.all(np.abs(off) <= tolerance, axis=1)
+    idx = np.flatnonzero(out)
+    if idx.size == 0:
+        return out
+    # both triangles in plane a's coordinates
+    x = e1[idx] / np.linalg.norm(e1[idx], axis=1)[:, None]
+    y = cross(n[idx], x)
+    origin = ta[idx, :1]
+    pa = np.stack([np.einsum("kpj,kj->kp", ta[idx] - origin, b) for b in (x, y)], axis=-1)
+    pb = np.stack([np.einsum("kpj,kj->kp", tb[idx] - origin, b) for b in (x, y)], axis=-1)
+    separated = np.zeros(idx.size, bool)
+    for poly in (pa, pb):
+        for k in range(3):
+            edge = poly[:, (k + 1) % 3] - poly[:, k]
+            axis = np.stack([-edge[:, 1], edge[:, 0]], axis=1)
+            axis /= np.linalg.norm(axis, axis=1)[:, None]
+            qa, qb = np.einsum("kpj,kj->kp", pa, axis), np.einsum("kpj,kj->kp", pb, axis)
+            depth = np.minimum(qa.max(1), qb.max(1)) - np.maximum(qa.min(1), qb.min(1))
+            separated |= depth <= tolerance
+    out[idx[separated]] = False
+    return out
+
+
+def _reversed_junction(le_a, te_a, le_b, te_b, tolerance):
+    """(end of a, end of b) of the first pair of end stations of two surfaces that lie on one
+    line and overlap there with their chords pointing opposite ways (the leading edge of one
+    against the trailing edge of the other), or None."""
+    for i in (0, -1):
+        for j in (0, -1):
+            p, c = le_a[i], te_a[i] - le_a[i]
+            q0, q1 = le_b[j] - p, te_b[j] - p
+            cc = float(c @ c)
+            off = max(np.linalg.norm(q0 - (q0 @ c) / cc * c), np.linalg.norm(q1 - (q1 @ c) / cc * c))
+            t0, t1 = sorted([float(q0 @ c) / cc, float(q1 @ c) / cc])
+            common = (min(t1, 1.0) - max(t0, 0.0)) * np.sqrt(cc)
+            if off <= tolerance and common > tolerance and float((te_b[j] - le_b[j]) @ c) < 0:
+                return i, j
+    return None
+
+
+def mirrored_G(points_G):
+    """Points (..., 3) mirrored in the xz plane of G (y -> -y): the images of a half model."""
+    p = np.array(points_G, dtype=float)
+    p[..., 1] *= -1.0
+    return p
+
+
+def surface_contact(le, te, mirror_plane=None, tolerance=1e-6):
+    """The first place where lifting surfaces meet in the lattice other than along a junction:
+    le, te lists of (n_k, 3) leading- and trailing-edge points of each surface's stations (the
+    panel corners of its lattice lie on the strips between them). Two surfaces may share station
+    lines (a wing and its tip member, a fin and a tail plane at the fin's tip chord) and may touch;
+    they may not cross (an edge of one passing through the inside of a strip of the other), lie
+    over each other (coplanar strips overlapping), or meet at a station line with their chords
+    the other way. With mirror_plane 'xz' every surface is also checked against the images of all
+    but itself, which may neither have a strip in the symmetry plane nor strips on both sides of
+    it (strip centres; a root chord normal to a swept axis may reach over the plane).
+    tolerance: relative to the mean chord.
+
+    Returns None or (a, b, strip_a, strip_b, how): surface a meets surface b (b < 0: the image of
+    surface -1 - b) at its strip strip_a and b's strip strip_b (None for a junction or its own
+    image), how a phrase ('intersects {other}', 'overlaps {other}', 'meets {other} at a station
+    with its chord the other way ...', 'lies in the symmetry plane y = 0', 'crosses the symmetry
+    plane y = 0'; describe_contact words it). The strips are triangulated; the lattice's panels
+    are bilinear patches between the same corners (a twisted strip's differ from its triangles by
+    twist x chord x width). Only parts whose bounding boxes come near each other are compared."""
+    le = [np.asarray(x, dtype=float) for x in le]
+    te = [np.asarray(x, dtype=float) for x in te]
+    chord = float(np.mean(np.concatenate([np.linalg.norm(t - l, axis=1) for l, t in zip(le, te)])))
+    tol = tolerance * chord
+    others = [(b, le[b], te[b]) for b in range(len(le))]
+    if mirror_plane == "xz":
+        others += [(-1 - b, mirrored_G(le[b]), mirrored_G(te[b])) for b in range(len(le))]
+    for a in range(len(le)):
+        if mirror_plane == "xz":
+            corners_y = np.stack([le[a][:-1, 1], le[a][1:, 1], te[a][:-1, 1], te[a][1:, 1]])
+            centre_y = corners_y.mean(axis=0)
+            in_plane = np.flatnonzero(np.all(np.abs(corners_y) <= tol, axis=0))
+            if in_plane.size:
+                return a, -1 - a, int(in_plane[0]), None, "lies in the symmetry plane y = 0"
+            if np.any(centre_y > tol) and np.any(centre_y < -tol):
+                return a, -1 - a, int(np.argmin(centre_y * np.sign(np.median(centre_y)))), None, \
+                    "crosses the symmetry plane y = 0"
+        for b, le_b, te_b in others:
+            if 0 <= b <= a or (b < 0 and -1 - b <= a):
+                # each pair once: a with the later surfaces and their images; a's own image by the two
+                # rules above (a root chord normal to a swept axis may reach over the plane)
                 continue
-            a0, a1, b0, b1 = strips(sections[i])
-            centre = 0.25 * sum(strips(sections[j]))
-            tol = 1e-3 * float(np.mean(sections[i].chord))
-            for k in range(a0.shape[0]):
-                # strip k of surface i as the bilinear patch ~ parallelogram (le0, le1 - le0, te0 - le0)
-                e_span, e_chord = a1[k] - a0[k], b0[k] - a0[k]
-                normal = np.cross(e_span, e_chord)
-                normal /= np.linalg.norm(normal)
-                d = centre - a0[k]
-                off = np.abs(d @ normal)
-                basis = np.column_stack([e_span, e_chord])
-                coef = np.linalg.lstsq(basis, (d - np.outer(d @ normal, normal)).T, rcond=None)[0]
-                inside = (off <= tol) & np.all((coef > 1e-9) & (coef < 1 - 1e-9), axis=0)
-                if np.any(inside):
-                    raise InputError(where, f"the lifting surfaces on members {members[i]!r} and {members[j]!r} "
-                                     "overlap in the lattice")
+            if b >= 0 and _reversed_junction(le[a], te[a], le_b, te_b, tol) is not None:
+                return a, b, None, None, ("meets {other} at a station with its chord the other way "
+                                          "(leading edge against trailing edge)")
+            hit = _first_meeting((le[a], te[a]), (le_b, te_b), tol)
+            if hit is not None:
+                return (a, b) + hit
+    return None
+
+
+def _first_meeting(surface_a, surface_b, tol, margin=1e-7):
+    """(strip of a, strip of b, how) of the first place two surfaces (le, te) cross or overlap
+    (surface_contact), or None: only triangles, edges and points whose bounding boxes come within
+    `tol` of each other are compared."""
+    ((ta, oa), (ea, sa), (pa, na)), ((tb, ob), (eb, sb), (pb, nb)) = (
+        (_strip_triangles(*s), _strip_edges(*s), _station_neighbours(*s)) for s in (surface_a, surface_b))
+    box_ta, box_tb = _boxes(ta), _boxes(tb)
+    for tri, outline, box, edges, strips, swap in ((ta, oa, box_ta, eb, sb, False), (tb, ob, box_tb, ea, sa, True)):
+        i, k = _near(box, _boxes(edges), tol)
+        hit = np.flatnonzero(_crossings(tri[i], outline[i], edges[k], margin))
+        if hit.size:
+            own, other = int(i[hit[0]]) // 2, int(strips[k[hit[0]]])
+            return (other, own, "intersects {other}") if swap else (own, other, "intersects {other}")
+    i, k = _near(box_ta, box_tb, tol)
+    hit = np.flatnonzero(_coplanar_overlaps(ta[i], tb[k], tol))
+    if hit.size:
+        return int(i[hit[0]]) // 2, int(k[hit[0]]) // 2, "overlaps {other}"
+    # a surface passing through the other at one of its stations (no edge crosses inside a strip)
+    for tri, outline, box, (points, around), swap in ((ta, oa, box_ta, (pb, nb), False),
+                                                      (tb, ob, box_tb, (pa, na), True)):
+        n = points.shape[0] // 2
+        i, k = _near(box, np.stack([points, points], axis=1), tol)
+        hit = np.flatnonzero(_vertex_crossings(tri[i], outline[i], points[k], around[k], tol, margin))
+        if hit.size:
+            own, station = int(i[hit[0]]) // 2, min(int(k[hit[0]]) % n, n - 2)
+            return (station, own, "intersects {other}") if swap else (own, station, "intersects {other}")
+    return None
+
+
+def check_surface_overlap(sections, members, where="aero.surfaces", mirror_plane=None):
+    """InputError naming `where` when the lifting surfaces on `members` (their stations
+    `sections`, a list of SectionFrames) cross, overlap or meet the wrong way in the lattice
+    (surface_contact)."""
+    edges = [edge_points(s) for s in sections]
+    contact = surface_contact([e[0] for e in edges], [e[1] for e in edges], mirror_plane)
+    if contact is not None:
+        raise InputError(where, describe_contact(contact, [f"the surface on member {m!r}" for m in members])[1])
+
+
+def describe_contact(contact, labels):
+    """(k, line): the surface k a surface_contact result is about (the later one of the two; of a
+    surface and an image, the later of the two surfaces) and one line describing it, the
+    surfaces called labels[k] (e.g. "the surface on member 'tail'")."""
+    a, b, strip_a, strip_b, how = contact
+    if b == -1 - a:
+        return a, (f"{labels[a]} {how} at its strip {strip_a} in the undeformed lattice (mirror_plane 'xz': "
+                   "a half model's surfaces lie on one side of it, their images on the other)")
+    where = "" if strip_a is None else f" (its strip {{}}, the other's strip {{}})"
+    if b >= 0:    # b is the later surface
+        return b, f"{labels[b]} {how.format(other=labels[a])} in the undeformed lattice" + where.format(strip_b, strip_a)
+    # a and the image of the later surface -1 - b: the image of that one meets a
+    return -1 - b, (f"the mirror image of {labels[-1 - b]} (mirror_plane 'xz') {how.format(other=labels[a])} in "
+                    "the undeformed lattice" + where.format(strip_b, strip_a))

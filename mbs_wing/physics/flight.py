@@ -361,7 +361,12 @@ class FreeFlight:
         initial state, which trim leaves at the trimmed one) with the body free (supports off)."""
         self.supports_active(False)
         try:
-            return linearise_coupled(self.coupling, state)
+            system = linearise_coupled(self.coupling, state)
+            if self.coupling.flow.gust is not None:      # a gust field depends on position
+                return system
+            # forward, plunge (and side) translations: no stiffness in uniform flow and gravity
+            translations = [0, 1] + ([] if self.symmetric else [3])
+            return system.with_translation_invariance(self.rigid_body_modes(system)[:, translations])
         finally:
             self.supports_active(True)
 
@@ -412,7 +417,7 @@ class FreeFlight:
         lateral-directional and left out of the phugoid / short-period search; its roll
         subsidence, spiral and Dutch roll are in self.lateral_modes (see _lateral_modes; empty
         for a half model)."""
-        lam, Z = system.eigen()
+        lam, Z = system.eigen(refine=True)
         n = system.n_q
         R = self.rigid_body_modes(system)
         M = system.E[n:2 * n, n:2 * n]

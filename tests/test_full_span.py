@@ -187,9 +187,21 @@ def test_full_span_of_a_clamped_case_is_refused():
 SETTINGS = {"max_frequency": 50.0}
 
 
+#: trim tolerance (residual / weight) of the half-vs-full comparisons: the modes of a trim carry its
+#: residual (at the default 1e-6 the Helios phugoid of the two models differs by 8.5e-7, at 1e-9 by 1.1e-7)
+TIGHT_TRIM = 1e-9
+
+
+def _tight_trim_case(name):
+    path = CASES / f"{name}.toml"
+    raw = tomllib.loads(path.read_text())
+    raw["flight"]["trim"]["tolerance"] = TIGHT_TRIM
+    return validate_case(raw, name=name, path=path)
+
+
 @pytest.fixture(scope="module")
 def helios():
-    case = load_case(CASES / "flying_wing.toml")
+    case = _tight_trim_case("flying_wing")
     full = case.for_analysis({"full_span": True})
     condition = case.flight_spec().conditions[0]
     return flight_point(case, condition, SETTINGS), flight_point(full, condition, SETTINGS)
@@ -221,26 +233,29 @@ def _longitudinal_error(pair):
 
 
 def test_helios_full_span_trim_equals_the_half_model(helios):
-    # acceptance 1e-6; measured 1e-12 (alpha, thrust, flap; the same Newton path)
+    # acceptance 1e-6; measured 2e-11 (alpha, thrust, flap; trim tolerance 1e-9 of the weight)
     assert _trim_error(helios) < 1e-6
 
 
-@pytest.mark.xfail(strict=True, reason="half vs full longitudinal modes differ by 3e-5 (short period) to 1e-5 "
-                   "(phugoid): Exudyn's forward-difference Jacobians (relative step 1e-7) move the half model's own "
-                   "eigenvalues by 2.4e-5 when the step is 1e-9; the two meshes have different round-off")
 def test_helios_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios):
+    """Acceptance 1e-6 over the phugoid, the short period and every symmetric mode of the 20
+    slowest: measured 1.1e-7 (phugoid), 6e-8 (short period), below 3e-8 for the others. The two
+    models are built independently (one mirrored member, no symmetry constraint, against the
+    half member with its plane constraints), so their agreement checks the mirroring and the
+    linearisation's accuracy: the flight modes' eigen-solve is refined (extended-precision
+    stiffness residual) and the stiffness is exactly translation invariant; without either the
+    two differ by 2e-5 (round-off of the 1e10 N/m axial stiffness beside 0.1 1/s flight modes)."""
     assert _longitudinal_error(helios) < 1e-6
 
 
-def test_helios_full_span_longitudinal_modes_regression(helios):
+def test_helios_full_span_adds_the_lateral_modes(helios):
     half, full = helios
-    # measured 3.2e-5 (short period), 9e-6 (phugoid), at most 4e-5 over the listed modes; tolerance 1.5e-4
-    assert _longitudinal_error(helios) < 1.5e-4
     for key in ("phugoid", "short_period"):
-        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1.5e-4
+        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1e-6
     assert full["modes"]["phugoid"] == full["phugoid"]
     assert half["modes"].keys() == {"phugoid", "short_period"}
     assert {"roll", "spiral", "dutch_roll"} <= full["modes"].keys()
+    assert all(full["modes"][k] is not None for k in ("roll", "spiral", "dutch_roll"))
 
 
 @pytest.mark.slow

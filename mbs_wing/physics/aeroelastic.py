@@ -65,11 +65,12 @@ class CoupledLinearSystem:
         infinite eigenvalues of a singular E (massless rotations) map to mu = 0 and are
         dropped; several times faster than the QZ algorithm on the pencil.
 
-        refine: iterative refinement of the solve, its residual's stiffness product in extended
-        precision (shift_invert_refined). A free-flying aircraft's flight modes (0.1 1/s) beside
-        its stiffest structural terms (axial, 1e10 N/m) make A - s E ill-conditioned: the plain
-        solve's round-off moves the phugoid and short period by up to 3e-5 (relative), the
-        refined one by less than 1e-8."""
+        refine: iterative refinement of the solve, its residual's stiffness product nearly exact
+        (shift_invert_refined). A free-flying aircraft's flight modes (0.1 1/s) beside its
+        stiffest structural terms (axial, 1e10 N/m) make A - s E ill-conditioned: the plain
+        solve's round-off moves the phugoid and short period by up to 4e-5 (relative; another
+        shift moves them as much), the refined one's by about 1e-10; it costs about half an
+        eigen-solve more (benchmarks/flight_eigen_refinement.py)."""
         if refine:
             S = shift_invert_refined(self.A, self.E, self.n_q, shift)
         else:
@@ -99,28 +100,61 @@ class CoupledLinearSystem:
 
 
 def shift_invert_refined(A, E, n, shift, max_iterations=4):
-    """S = (A - s E)^-1 E by LU and iterative refinement: the residual E - (A - s E) S in
-    extended precision (np.longdouble) for the stiffness block A[n:2n, :n] (the large entries), in
-    double precision for the rest; stops when a correction no longer shrinks."""
+    """S = (A - s E)^-1 E by LU and iterative refinement: the residual E - (A - s E) S with the
+    stiffness block's product A[n:2n, :n] S[:n] (the large entries) nearly exact (split_product),
+    the rest in double precision; stops when a correction no longer shrinks."""
     B = A - shift * E
     lu = sl.lu_factor(B, check_finite=False)
     S = sl.lu_solve(lu, E, check_finite=False)
-    K_block = B[n:2 * n, :n].astype(np.longdouble)
+    K_block = B[n:2 * n, :n]
     rest = B.copy()
     rest[n:2 * n, :n] = 0.0
     previous = np.inf
     for _ in range(max_iterations):
         residual = (E - rest @ S).astype(np.longdouble)
-        residual[n:2 * n] -= K_block @ S[:n].astype(np.longdouble)
+        residual[n:2 * n] -= split_product(K_block, S[:n])
         dS = sl.lu_solve(lu, residual.astype(np.float64), check_finite=False)
         size = np.abs(dS).max()
         if size >= previous:
             break
         S = S + dS
         previous = size
-        if size <= 1e-15 * np.abs(S).max():
+        if size <= 1e-12 * np.abs(S).max():      # the next would be below round-off
             break
     return S
+
+
+def _slices(X, axis, count, rho):
+    """X (2-D) as a sum of `count` float64 slices, each with at most 53 - rho significant bits
+    relative to the largest entry of its row (axis=1) or column (axis=0), and the remainder."""
+    out = []
+    rest = X.copy()
+    for _ in range(count):
+        mu = np.abs(rest).max(axis=axis, keepdims=True)
+        sigma = np.where(mu > 0, np.ldexp(1.0, (np.ceil(np.log2(np.where(mu > 0, mu, 1.0))) + rho).astype(int)), 0.0)
+        head = (rest + sigma) - sigma
+        out.append(head)
+        rest = rest - head
+    return out, rest
+
+
+def split_product(X, Y, count=3):
+    """X @ Y (np.longdouble) to about 2^-64 of |X| |Y| with float64 matrix products (error-free
+    splitting, Ozaki et al. 2012): X by rows and Y by columns into slices whose pairwise products
+    and their sums over the inner dimension k are exact in double precision; the slice products
+    summed in extended precision."""
+    k = X.shape[1]
+    rho = int(np.ceil((53 + np.log2(max(k, 2))) / 2))
+    xs, x_rest = _slices(X, 1, count, rho)
+    ys, y_rest = _slices(Y, 0, count, rho)
+    out = np.zeros((X.shape[0], Y.shape[1]), dtype=np.longdouble)
+    for i, a in enumerate(xs):
+        for j, b in enumerate(ys):
+            if i + j < count + 1:
+                out += a @ b
+    # the remainders (below 2^(-count (53 - rho)) of the scales) in double precision
+    out += x_rest @ Y + sum(xs) @ y_rest
+    return out
 
 
 def static_aeroelastic(coupling, settings: StaticSettings = None, flow=None):

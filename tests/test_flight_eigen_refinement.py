@@ -48,18 +48,17 @@ def helios_system():
 
 def test_refined_flight_modes_do_not_depend_on_the_shift(helios_system):
     """Shift-invert with two shifts (0.1234, 0.5) solves two different linear systems: the plain
-    solves' phugoid and short period of the Helios half model (strip) differ by up to 4e-5
-    between them (round-off of the ill-conditioned A - s E), the refined ones by 1e-10.
-    Tolerance 1e-8."""
+    solves' phugoid and short period of the Helios half model (strip) differ by 4.6e-7 / 1.8e-6
+    between them (round-off of the ill-conditioned A - s E; the full span's short period 2.2e-5),
+    the refined ones by 6e-11 / 1.6e-10 (benchmarks/flight_eigen_refinement.py). Tolerance 1e-8."""
     system, _, modes = helios_system
-    for refine, bound in ((True, 1e-8),):
-        a, _ = system.eigen(shift=0.1234, refine=refine, vectors=False)
-        b, _ = system.eigen(shift=0.5, refine=refine, vectors=False)
-        for lam in modes:
-            x = a[np.argmin(np.abs(a - lam))]
-            y = b[np.argmin(np.abs(b - lam))]
-            assert abs(x / y - 1) < bound
-            assert abs(x / lam - 1) < bound
+    a, _ = system.eigen(shift=0.1234, refine=True, vectors=False)
+    b, _ = system.eigen(shift=0.5, refine=True, vectors=False)
+    for lam in modes:
+        x = a[np.argmin(np.abs(a - lam))]
+        y = b[np.argmin(np.abs(b - lam))]
+        assert abs(x / y - 1) < 1e-8
+        assert abs(x / lam - 1) < 1e-8
 
 
 def test_free_flight_stiffness_is_translation_invariant(helios_system):

@@ -68,7 +68,7 @@ class CoupledLinearSystem:
         refine: iterative refinement of the solve, its residual's stiffness product nearly exact
         (shift_invert_refined). A free-flying aircraft's flight modes (0.1 1/s) beside its
         stiffest structural terms (axial, 1e10 N/m) make A - s E ill-conditioned: the plain
-        solve's round-off moves the phugoid and short period by up to 4e-5 (relative; another
+        solve's round-off moves the phugoid and short period by up to 2e-5 (relative; another
         shift moves them as much), the refined one's by about 1e-10; it costs about half an
         eigen-solve more (benchmarks/flight_eigen_refinement.py)."""
         if refine:

@@ -427,7 +427,7 @@ class SteadyVLM:
         mp = lat.colloc_G.mean(axis=0) if moment_point_G is None else np.asarray(moment_point_G, float)
         F = f_seg.sum(axis=0)
         Mo = np.cross(seg.mid_G - mp, f_seg).sum(axis=0)
-        v_ref = v_c.mean(axis=0) if v_ref_G is None else np.asarray(v_ref_G, float)
+        v_ref = mean_onset(lat, v_c) if v_ref_G is None else np.asarray(v_ref_G, float)
         di_strips = self._trefftz_drag(gamma, rho, v_ref)
         return SteadyResult(lattice=lat, gamma=gamma, normalwash=w, segments=seg,
                             segment_force_G=f_seg, panel_force_G=f_pan, total_force_G=F,
@@ -439,6 +439,16 @@ class SteadyVLM:
         """Induced drag (S,) N of the strips of the modelled surfaces in the Trefftz plane
         normal to v_ref (trefftz_strip_drag of the trailing-edge circulations)."""
         return trefftz_strip_drag(self.lattice, gamma, rho, v_ref_G)
+
+
+def mean_onset(lattice: Lattice, v_c):
+    """(3,) mean of the onset velocities v_c (P, 3) at the collocation points; with the images of a
+    mirror plane 'xz' the mean over the panels and their images (no y component): the Trefftz
+    plane and the wake of a half model with its image are then those of the whole aircraft."""
+    v = np.asarray(v_c, dtype=float).mean(axis=0)
+    if lattice.mirror_plane == "xz":
+        v[1] = 0.0
+    return v
 
 
 def trefftz_strip_drag(lattice: Lattice, gamma, rho, v_ref_G):
@@ -501,6 +511,6 @@ def solve_steady(lattice: Lattice, v_onset, rho, wake_direction=None, wake_lengt
     """One-shot steady solve (see :class:`SteadyVLM`). ``wake_direction`` defaults to the mean
     onset velocity direction at the collocation points."""
     if wake_direction is None:
-        wake_direction = _onset_at(v_onset, lattice.colloc_G).mean(axis=0)
+        wake_direction = mean_onset(lattice, _onset_at(v_onset, lattice.colloc_G))
     op = SteadyVLM(lattice, wake_direction, wake_length, deflections)
     return op.solve(v_onset, rho, moment_point_G=moment_point_G)

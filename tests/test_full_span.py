@@ -275,6 +275,45 @@ def test_bwb_full_span_trim_and_modes_regression(bwb):
         assert abs(complex(*full[key]) / complex(*half[key]) - 1) < tol
 
 
+def test_image_lattice_equals_the_full_lattice_under_a_symmetric_onset_with_lateral_components():
+    """A half lattice with its image (mirror plane xz) against the full lattice of the same wing
+    mirrored (built independently, no images) under a mirror-symmetric onset field with lateral
+    components (v_y(-y) = -v_y(y), as a bending dihedral wing's motion gives): the strip forces
+    and the Trefftz-plane strip drags of the right half agree. Measured 2e-13 (forces) and 8e-13
+    (drag); tolerance 1e-10. The Trefftz plane of the half model is normal to the mean onset over
+    its panels and their images (no y component): with the half panels' mean alone it was tilted
+    and the drag 5 % off."""
+    from aero.lattice import build_lattice_from_sections
+    from aero.vlm_steady import solve_steady
+    n = 7
+    y = np.linspace(0.0, 10.0, n)
+    r = np.c_[0.1 * y, y, 0.02 * y ** 2]
+    e_chord = np.tile([1.0, 0.0, 0.0], (n, 1))
+    e_normal = np.c_[np.zeros(n), -0.04 * y, np.ones(n)]
+    e_normal /= np.linalg.norm(e_normal, axis=1)[:, None]
+    chord, ref = np.linspace(1.5, 0.8, n), np.full(n, 0.25)
+    half = build_lattice_from_sections(r, e_chord, e_normal, chord, ref, 4, mirror_plane="xz")
+
+    def both(a):
+        return np.vstack([(a @ MIRROR_G)[::-1][:-1], a])
+    full = build_lattice_from_sections(both(r), both(e_chord), both(e_normal), np.r_[chord[::-1][:-1], chord],
+                                       np.r_[ref[::-1][:-1], ref], 4)
+
+    def onset(lattice):
+        p = lattice.colloc_G
+        v = np.tile([10.0, 0.0, 0.3], (len(p), 1))
+        v[:, 1] = 0.02 * p[:, 1] * (1 + 0.1 * p[:, 0])
+        v[:, 2] += 0.05 * np.abs(p[:, 1])
+        return v
+    e_wake = np.array([1.0, 0.0, 0.0])
+    r_half = solve_steady(half, onset(half), 1.2, wake_direction=e_wake)
+    r_full = solve_steady(full, onset(full), 1.2, wake_direction=e_wake)
+    F_half, F_full = r_half.strip_loads().force_G, r_full.strip_loads().force_G[n - 1:]
+    assert np.abs(F_full - F_half).max() < 1e-10 * np.abs(F_half).max()
+    D_half, D_full = r_half.induced_drag_trefftz_strips, r_full.induced_drag_trefftz_strips[n - 1:]
+    assert np.abs(D_full - D_half).max() < 1e-10 * np.abs(D_half).max()
+
+
 @pytest.fixture(scope="module")
 def helios_vlm():
     case = load_case(CASES / "flying_wing.toml")

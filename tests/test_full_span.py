@@ -261,18 +261,21 @@ def test_helios_full_span_adds_the_lateral_modes(helios):
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="the BWB axis has a kink (V) at the centre: the one-member full span carries "
                    "the bisector frame at the middle node and spreads the kink over the two centre elements, the half "
-                   "model has a sharp kink at its root (the symmetry plane): 1.9 % in the trim angle of attack")
+                   "model has a sharp kink at its root (the symmetry plane): 1.9 % in the trim angle of attack; a sharp "
+                   "centre needs two members held at the body node, and free flight takes one lifting member")
 def test_bwb_full_span_trim_equals_the_half_model_to_1e_6(bwb):
     assert _trim_error(bwb) < 1e-6
 
 
 @pytest.mark.slow
 def test_bwb_full_span_trim_and_modes_regression(bwb):
-    # measured: trim 8 % (flap), 1.9 % (alpha), 0.4 % (thrust); short period 0.2 %, phugoid 0.015 %
+    # measured: trim 8.2 % (flap), 1.9 % (alpha), 0.41 % (thrust); short period 0.18 %, phugoid 0.015 %
     half, full = bwb
     assert _trim_error(bwb) < 0.15
     for key, tol in (("phugoid", 1e-3), ("short_period", 6e-3)):
         assert abs(complex(*full[key]) / complex(*half[key]) - 1) < tol
+    # the lateral modes (docs/full-span.md): roll -11.27 +- 6.55i, spiral -0.0070, Dutch roll 0.0006 +- 0.0024i
+    assert all(full["modes"][k] is not None for k in ("roll", "spiral", "dutch_roll"))
 
 
 def test_image_lattice_equals_the_full_lattice_under_a_symmetric_onset_with_lateral_components():
@@ -316,7 +319,16 @@ def test_image_lattice_equals_the_full_lattice_under_a_symmetric_onset_with_late
 
 @pytest.fixture(scope="module")
 def helios_vlm():
-    case = load_case(CASES / "flying_wing.toml")
+    """The VLM Helios, half and full span, trimmed to 1e-9 of the weight, the linear lattice
+    rebuilt on every shape change (geometry_tolerance 1e-7 chords: at the default 0.01 each model's
+    lattice belongs to the last shape it was rebuilt on, which differs between them: trims 1.2e-7
+    apart) and its wake states reduced to reduction_tolerance 1e-6 (about 2 min)."""
+    path = CASES / "flying_wing.toml"
+    raw = tomllib.loads(path.read_text())
+    raw["flight"]["trim"]["tolerance"] = TIGHT_TRIM
+    raw["aero"]["vlm"]["geometry_tolerance"] = 1e-7
+    raw["aero"]["vlm"]["reduction_tolerance"] = 1e-6
+    case = validate_case(raw, name="flying_wing", path=path)
     full = case.for_analysis({"full_span": True})
     condition = case.flight_spec().conditions[0]
     return flight_point(case, condition, SETTINGS, kind="vlm"), flight_point(full, condition, SETTINGS, kind="vlm")
@@ -324,14 +336,15 @@ def helios_vlm():
 
 @pytest.mark.slow
 def test_helios_vlm_full_span_trim_equals_the_half_model(helios_vlm):
-    # the image lattice and the full lattice give the same steady loads: measured 1e-13; acceptance 1e-6
+    # the image lattice and the full lattice give the same steady loads: measured 5e-13; acceptance 1e-6
     assert _trim_error(helios_vlm) < 1e-6
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the linear lattice's wake states are reduced by balanced truncation "
-                   "(reduction_tolerance 1e-4): the full lattice keeps another basis than the half one with its image; "
-                   "phugoid 2e-3, short period 5e-3 apart")
+@pytest.mark.xfail(strict=True, reason="the VLM phugoid of the half and full models differs by 6.3e-6 (the short "
+                   "period by 2.4e-5 at reduction_tolerance 1e-6, 4e-9 without reduction: the full lattice's "
+                   "balanced reduction keeps another basis than the half lattice's with its image); the phugoid's "
+                   "difference does not depend on the reduction nor on the lattice's geometry tolerance")
 def test_helios_vlm_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios_vlm):
     half, full = helios_vlm
     for key in ("phugoid", "short_period"):
@@ -340,10 +353,11 @@ def test_helios_vlm_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(he
 
 @pytest.mark.slow
 def test_helios_vlm_full_span_longitudinal_modes_regression(helios_vlm):
-    # measured 2.1e-3 (phugoid), 4.6e-3 (short period); tolerance 1.5e-2
+    # measured 6.3e-6 (phugoid), 2.4e-5 (short period, the wake reduction); tolerance 2e-5 / 1e-4
     half, full = helios_vlm
-    for key in ("phugoid", "short_period"):
-        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1.5e-2
+    for key, tol in (("phugoid", 2e-5), ("short_period", 1e-4)):
+        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < tol
+    assert {"roll", "spiral", "dutch_roll"} <= full["modes"].keys()
 
 
 def test_full_span_flap_strips_are_the_half_models_mirrored():

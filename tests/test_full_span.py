@@ -188,7 +188,7 @@ SETTINGS = {"max_frequency": 50.0}
 
 
 #: trim tolerance (residual / weight) of the half-vs-full comparisons: the modes of a trim carry its
-#: residual (at the default 1e-6 the Helios phugoid of the two models differs by 8.5e-7, at 1e-9 by 1.1e-7)
+#: residual (at the default 1e-6 the Helios phugoid of the two models differs by 9e-7, at 1e-9 by 1.8e-8)
 TIGHT_TRIM = 1e-9
 
 
@@ -239,7 +239,7 @@ def test_helios_full_span_trim_equals_the_half_model(helios):
 
 def test_helios_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios):
     """Acceptance 1e-6 over the phugoid, the short period and every symmetric mode of the 20
-    slowest: measured 1.1e-7 (phugoid), 6e-8 (short period), below 3e-8 for the others. The two
+    slowest: measured 1.8e-8 (phugoid), 2e-9 (short period), below 3e-9 for the others. The two
     models are built independently (one mirrored member, no symmetry constraint, against the
     half member with its plane constraints), so their agreement checks the mirroring and the
     linearisation's accuracy: the flight modes' eigen-solve is refined (extended-precision

@@ -288,8 +288,8 @@ def test_rebuilt_free_flight_system_reproduces_the_coupled_eigenvalues(tmp_path)
     eigenvalues (equilibrated QZ here against the project's shift-invert): short period and
     flexible modes <= 7e-8 relative (tolerance 1e-6, the issue's), the phugoid 4.9e-6 relative
     (tolerance 2e-5: the phugoid is that ill-conditioned in this pencil; shift-invert at another
-    shift, s = 1, differs from the project's by 1e-6 too), the two neutral translations
-    (|lambda| ~ 1e-7) 5e-7 absolute (tolerance 1e-5 1/s)."""
+    shift, s = 1, differs from the project's by 1e-6 too), the neutral translations
+    (|lambda| ~ 1e-7) 2e-7 absolute (tolerance 1e-5 1/s)."""
     path = tmp_path / "fw.npz"
     assert main(["export", str(SMALL_FLYING_WING), "--analysis", "flight", "--to", str(path), "--quiet"]) == 0
     data = read(path)
@@ -302,7 +302,10 @@ def test_rebuilt_free_flight_system_reproduces_the_coupled_eigenvalues(tmp_path)
     assert np.abs(A - data["A"]).max() <= 1e-12 * np.abs(data["A"]).max() and np.abs(E - data["E"]).max() <= 1e-12
     neutral = np.abs(lam) < 1e-3
     phugoid = np.isclose(lam, data["phugoid_eigenvalue"])
-    assert neutral.sum() == 2 and phugoid.sum() == 1
+    # the neutral translations (forward position, altitude): a double zero (the stiffness is
+    # exactly translation invariant), computed as two real roots or as a conjugate pair at
+    # round-off, of which the list (Im >= 0) holds one
+    assert neutral.sum() in (1, 2) and phugoid.sum() == 1
     assert np.all(err[neutral] < 1e-5)
     assert err[phugoid][0] / abs(data["phugoid_eigenvalue"]) < 2e-5
     rest = ~neutral & ~phugoid

@@ -188,7 +188,7 @@ SETTINGS = {"max_frequency": 50.0}
 
 
 #: trim tolerance (residual / weight) of the half-vs-full comparisons: the modes of a trim carry its
-#: residual (at the default 1e-6 the Helios phugoid of the two models differs by 9e-7, at 1e-9 by 1.8e-8)
+#: residual (at the default 1e-6 the Helios phugoid of the two models differs by 8.5e-7, at 1e-9 by 1.1e-7)
 TIGHT_TRIM = 1e-9
 
 
@@ -239,7 +239,7 @@ def test_helios_full_span_trim_equals_the_half_model(helios):
 
 def test_helios_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios):
     """Acceptance 1e-6 over the phugoid, the short period and every symmetric mode of the 20
-    slowest: measured 1.8e-8 (phugoid), 2e-9 (short period), below 3e-9 for the others. The two
+    slowest: measured 1.1e-7 (phugoid), 6e-8 (short period), below 3e-8 for the others. The two
     models are built independently (one mirrored member, no symmetry constraint, against the
     half member with its plane constraints), so their agreement checks the mirroring and the
     linearisation's accuracy: the flight modes' eigen-solve is refined (extended-precision
@@ -341,9 +341,9 @@ def test_helios_vlm_full_span_trim_equals_the_half_model(helios_vlm):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the VLM phugoid of the half and full models differs by 2.2e-6: the "
+@pytest.mark.xfail(strict=True, reason="the VLM phugoid of the half and full models differs by 6.3e-6: the "
                    "central differences of the nonlinear steady lattice's loads (round-off of the structure's forces "
-                   "in the RHS over the step: 6.3e-6 at a step of 1e-6, 1.5e-6 at 1e-4); the short period by 2.4e-5 "
+                   "in the RHS over the step 1e-6: 2.2e-6 at 1e-5, 1.5e-6 at 1e-4); the short period by 2.4e-5 "
                    "at reduction_tolerance 1e-6 (4e-9 without reduction: the full lattice's balanced reduction keeps "
                    "another basis than the half lattice's with its image)")
 def test_helios_vlm_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios_vlm):
@@ -354,9 +354,9 @@ def test_helios_vlm_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(he
 
 @pytest.mark.slow
 def test_helios_vlm_full_span_longitudinal_modes_regression(helios_vlm):
-    # measured 2.2e-6 (phugoid), 2.4e-5 (short period, the wake reduction); tolerance 1e-5 / 1e-4
+    # measured 6.3e-6 (phugoid), 2.4e-5 (short period, the wake reduction); tolerance 2e-5 / 1e-4
     half, full = helios_vlm
-    for key, tol in (("phugoid", 1e-5), ("short_period", 1e-4)):
+    for key, tol in (("phugoid", 2e-5), ("short_period", 1e-4)):
         assert abs(complex(*full[key]) / complex(*half[key]) - 1) < tol
     assert {"roll", "spiral", "dutch_roll"} <= full["modes"].keys()
 

@@ -412,16 +412,17 @@ def steady_geometry_derivative(coupling, free, state, u0, h=1e-6):
                                    lambda: coupling.steady_gain_on(operator.geometry.sections(CFG.Current)) @ u0, h)
 
 
-def steady_load_derivatives(coupling, free, state, h_q=1e-5, h_v=1e-4):
+def steady_load_derivatives(coupling, free, state, h_q=1e-6, h_v=1e-4):
     """K_a = -d(f_aero)/dq and D_a = -d(f_aero)/dq_t (n_free x n_free, in the coordinates `free`:
     indices or directions, perturbation_directions) of the steady
     aerodynamic generalised forces at `state` (SystemState, at rest), by central differences of
     Exudyn's RHS with the aerodynamics in its steady mode minus the same with it off.
 
-    The difference carries the round-off of the structure's forces in the RHS (eps |f_struct| / h),
-    the central difference a truncation error of order h^2: h_q = 1e-5 (m, rad) lies near the
-    optimum; at 1e-6 the VLM Helios' phugoid moved by 4e-6 (round-off), at 1e-4 by 1.4e-6
-    against 1e-5."""
+    The difference carries the round-off of the structure's forces in the RHS (eps |f_struct| / h):
+    at h_q = 1e-5 it is smaller (the VLM Helios' phugoid of the half and full models 2.2e-6 apart
+    against 6.3e-6), but a step that large moved a linear thrust response of the small flying wing
+    (tests/test_flight_response.py) by 8e-4 of its peak (strip loads that are not smooth at that
+    scale); 1e-6 stays."""
     sd = coupling.model.mbs.systemData
     q0 = np.array(state.q, dtype=float)
     v0 = np.zeros_like(q0)

@@ -187,9 +187,21 @@ def test_full_span_of_a_clamped_case_is_refused():
 SETTINGS = {"max_frequency": 50.0}
 
 
+#: trim tolerance (residual / weight) of the half-vs-full comparisons: the modes of a trim carry its
+#: residual (at the default 1e-6 the Helios phugoid of the two models differs by 8.5e-7, at 1e-9 by 1.1e-7)
+TIGHT_TRIM = 1e-9
+
+
+def _tight_trim_case(name):
+    path = CASES / f"{name}.toml"
+    raw = tomllib.loads(path.read_text())
+    raw["flight"]["trim"]["tolerance"] = TIGHT_TRIM
+    return validate_case(raw, name=name, path=path)
+
+
 @pytest.fixture(scope="module")
 def helios():
-    case = load_case(CASES / "flying_wing.toml")
+    case = _tight_trim_case("flying_wing")
     full = case.for_analysis({"full_span": True})
     condition = case.flight_spec().conditions[0]
     return flight_point(case, condition, SETTINGS), flight_point(full, condition, SETTINGS)
@@ -221,48 +233,102 @@ def _longitudinal_error(pair):
 
 
 def test_helios_full_span_trim_equals_the_half_model(helios):
-    # acceptance 1e-6; measured 1e-12 (alpha, thrust, flap; the same Newton path)
+    # acceptance 1e-6; measured 2e-11 (alpha, thrust, flap; trim tolerance 1e-9 of the weight)
     assert _trim_error(helios) < 1e-6
 
 
 def test_helios_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios):
-    # acceptance 1e-6; measured 4.0e-7 (phugoid), 3e-8 (short period): the flight modes are solved in
-    # exact rigid-body / elastic coordinates (FreeFlight.flight_modes), whose result does not depend
-    # on the shift or the mesh's round-off as the nodal coordinates' did (3e-5)
+    """Acceptance 1e-6 over the phugoid, the short period and every symmetric mode of the 20
+    slowest: measured 1.1e-7 (phugoid), 6e-8 (short period), below 3e-8 for the others. The two
+    models are built independently (one mirrored member, no symmetry constraint, against the
+    half member with its plane constraints), so their agreement checks the mirroring and the
+    linearisation's accuracy: the flight modes' eigen-solve is refined (extended-precision
+    stiffness residual) and the stiffness is exactly translation invariant; without either the
+    two differ by 2e-5 (round-off of the 1e10 N/m axial stiffness beside 0.1 1/s flight modes)."""
     assert _longitudinal_error(helios) < 1e-6
 
 
-def test_helios_full_span_longitudinal_modes_regression(helios):
+def test_helios_full_span_adds_the_lateral_modes(helios):
     half, full = helios
-    # measured 4.0e-7 (phugoid), 3e-8 (short period); tolerance 1.5e-6
-    assert _longitudinal_error(helios) < 1.5e-6
     for key in ("phugoid", "short_period"):
-        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1.5e-6
+        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1e-6
     assert full["modes"]["phugoid"] == full["phugoid"]
     assert half["modes"].keys() == {"phugoid", "short_period"}
     assert {"roll", "spiral", "dutch_roll"} <= full["modes"].keys()
+    assert all(full["modes"][k] is not None for k in ("roll", "spiral", "dutch_roll"))
 
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="the BWB axis has a kink (V) at the centre: the one-member full span carries "
                    "the bisector frame at the middle node and spreads the kink over the two centre elements, the half "
-                   "model has a sharp kink at its root (the symmetry plane): 1.9 % in the trim angle of attack")
+                   "model has a sharp kink at its root (the symmetry plane): 1.9 % in the trim angle of attack; a sharp "
+                   "centre needs two members held at the body node, and free flight takes one lifting member")
 def test_bwb_full_span_trim_equals_the_half_model_to_1e_6(bwb):
     assert _trim_error(bwb) < 1e-6
 
 
 @pytest.mark.slow
 def test_bwb_full_span_trim_and_modes_regression(bwb):
-    # measured: trim 8 % (flap), 1.9 % (alpha), 0.4 % (thrust); short period 0.2 %, phugoid 0.015 %
+    # measured: trim 8.2 % (flap), 1.9 % (alpha), 0.41 % (thrust); short period 0.18 %, phugoid 0.015 %
     half, full = bwb
     assert _trim_error(bwb) < 0.15
     for key, tol in (("phugoid", 1e-3), ("short_period", 6e-3)):
         assert abs(complex(*full[key]) / complex(*half[key]) - 1) < tol
+    # the lateral modes (docs/full-span.md): roll -11.27 +- 6.55i, spiral -0.0070, Dutch roll 0.0006 +- 0.0024i
+    assert all(full["modes"][k] is not None for k in ("roll", "spiral", "dutch_roll"))
+
+
+def test_image_lattice_equals_the_full_lattice_under_a_symmetric_onset_with_lateral_components():
+    """A half lattice with its image (mirror plane xz) against the full lattice of the same wing
+    mirrored (built independently, no images) under a mirror-symmetric onset field with lateral
+    components (v_y(-y) = -v_y(y), as a bending dihedral wing's motion gives): the strip forces
+    and the Trefftz-plane strip drags of the right half agree. Measured 2e-13 (forces) and 8e-13
+    (drag); tolerance 1e-10. The Trefftz plane of the half model is normal to the mean onset over
+    its panels and their images (no y component): with the half panels' mean alone it was tilted
+    and the drag 5 % off."""
+    from aero.lattice import build_lattice_from_sections
+    from aero.vlm_steady import solve_steady
+    n = 7
+    y = np.linspace(0.0, 10.0, n)
+    r = np.c_[0.1 * y, y, 0.02 * y ** 2]
+    e_chord = np.tile([1.0, 0.0, 0.0], (n, 1))
+    e_normal = np.c_[np.zeros(n), -0.04 * y, np.ones(n)]
+    e_normal /= np.linalg.norm(e_normal, axis=1)[:, None]
+    chord, ref = np.linspace(1.5, 0.8, n), np.full(n, 0.25)
+    half = build_lattice_from_sections(r, e_chord, e_normal, chord, ref, 4, mirror_plane="xz")
+
+    def both(a):
+        return np.vstack([(a @ MIRROR_G)[::-1][:-1], a])
+    full = build_lattice_from_sections(both(r), both(e_chord), both(e_normal), np.r_[chord[::-1][:-1], chord],
+                                       np.r_[ref[::-1][:-1], ref], 4)
+
+    def onset(lattice):
+        p = lattice.colloc_G
+        v = np.tile([10.0, 0.0, 0.3], (len(p), 1))
+        v[:, 1] = 0.02 * p[:, 1] * (1 + 0.1 * p[:, 0])
+        v[:, 2] += 0.05 * np.abs(p[:, 1])
+        return v
+    e_wake = np.array([1.0, 0.0, 0.0])
+    r_half = solve_steady(half, onset(half), 1.2, wake_direction=e_wake)
+    r_full = solve_steady(full, onset(full), 1.2, wake_direction=e_wake)
+    F_half, F_full = r_half.strip_loads().force_G, r_full.strip_loads().force_G[n - 1:]
+    assert np.abs(F_full - F_half).max() < 1e-10 * np.abs(F_half).max()
+    D_half, D_full = r_half.induced_drag_trefftz_strips, r_full.induced_drag_trefftz_strips[n - 1:]
+    assert np.abs(D_full - D_half).max() < 1e-10 * np.abs(D_half).max()
 
 
 @pytest.fixture(scope="module")
 def helios_vlm():
-    case = load_case(CASES / "flying_wing.toml")
+    """The VLM Helios, half and full span, trimmed to 1e-9 of the weight, the linear lattice
+    rebuilt on every shape change (geometry_tolerance 1e-7 chords: at the default 0.01 each model's
+    lattice belongs to the last shape it was rebuilt on, which differs between them: trims 1.2e-7
+    apart) and its wake states reduced to reduction_tolerance 1e-6 (about 2 min)."""
+    path = CASES / "flying_wing.toml"
+    raw = tomllib.loads(path.read_text())
+    raw["flight"]["trim"]["tolerance"] = TIGHT_TRIM
+    raw["aero"]["vlm"]["geometry_tolerance"] = 1e-7
+    raw["aero"]["vlm"]["reduction_tolerance"] = 1e-6
+    case = validate_case(raw, name="flying_wing", path=path)
     full = case.for_analysis({"full_span": True})
     condition = case.flight_spec().conditions[0]
     return flight_point(case, condition, SETTINGS, kind="vlm"), flight_point(full, condition, SETTINGS, kind="vlm")
@@ -270,14 +336,16 @@ def helios_vlm():
 
 @pytest.mark.slow
 def test_helios_vlm_full_span_trim_equals_the_half_model(helios_vlm):
-    # the image lattice and the full lattice give the same steady loads: measured 1e-13; acceptance 1e-6
+    # the image lattice and the full lattice give the same steady loads: measured 5e-13; acceptance 1e-6
     assert _trim_error(helios_vlm) < 1e-6
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the linear lattice's wake states are reduced by balanced truncation "
-                   "(reduction_tolerance 1e-4): the full lattice keeps another basis than the half one with its image; "
-                   "phugoid 2e-3, short period 5e-3 apart")
+@pytest.mark.xfail(strict=True, reason="the VLM phugoid of the half and full models differs by 6.3e-6: the "
+                   "central differences of the nonlinear steady lattice's loads (round-off of the structure's forces "
+                   "in the RHS over the step 1e-6: 2.2e-6 at 1e-5, 1.5e-6 at 1e-4); the short period by 2.4e-5 "
+                   "at reduction_tolerance 1e-6 (4e-9 without reduction: the full lattice's balanced reduction keeps "
+                   "another basis than the half lattice's with its image)")
 def test_helios_vlm_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios_vlm):
     half, full = helios_vlm
     for key in ("phugoid", "short_period"):
@@ -286,10 +354,11 @@ def test_helios_vlm_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(he
 
 @pytest.mark.slow
 def test_helios_vlm_full_span_longitudinal_modes_regression(helios_vlm):
-    # measured 2.1e-3 (phugoid), 4.6e-3 (short period); tolerance 1.5e-2
+    # measured 6.3e-6 (phugoid), 2.4e-5 (short period, the wake reduction); tolerance 2e-5 / 1e-4
     half, full = helios_vlm
-    for key in ("phugoid", "short_period"):
-        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1.5e-2
+    for key, tol in (("phugoid", 2e-5), ("short_period", 1e-4)):
+        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < tol
+    assert {"roll", "spiral", "dutch_roll"} <= full["modes"].keys()
 
 
 def test_full_span_flap_strips_are_the_half_models_mirrored():

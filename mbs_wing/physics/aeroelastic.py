@@ -78,13 +78,23 @@ class CoupledLinearSystem:
         E[n:, n:] = s.M
         return replace(self, A=A, E=E)
 
-    def eigen(self, shift=0.1234, vectors=True):
+    def eigen(self, shift=0.1234, vectors=True, refine=False):
         """Finite eigenvalues (k,) and eigenvectors (nz, k) of the coupled system.
 
         Shift-invert to a standard problem, (A - s E)^-1 E z = mu z with lambda = s + 1/mu:
         infinite eigenvalues of a singular E (massless rotations) map to mu = 0 and are
-        dropped; several times faster than the QZ algorithm on the pencil."""
-        S = np.linalg.solve(self.A - shift * self.E, self.E)
+        dropped; several times faster than the QZ algorithm on the pencil.
+
+        refine: iterative refinement of the solve, its residual's stiffness product nearly exact
+        (shift_invert_refined). A free-flying aircraft's flight modes (0.1 1/s) beside its
+        stiffest structural terms (axial, 1e10 N/m) make A - s E ill-conditioned: the plain
+        solve's round-off moves the phugoid and short period by up to 2e-5 (relative; another
+        shift moves them as much), the refined one's by about 1e-10; it costs about half an
+        eigen-solve more (benchmarks/flight_eigen_refinement.py)."""
+        if refine:
+            S = shift_invert_refined(self.A, self.E, self.n_q, shift)
+        else:
+            S = np.linalg.solve(self.A - shift * self.E, self.E)
         if vectors:
             mu, Z = sl.eig(S, overwrite_a=True, check_finite=False)
         else:
@@ -92,6 +102,79 @@ class CoupledLinearSystem:
         keep = np.abs(mu) > 1e-10 * np.abs(mu).max()
         lam = shift + 1.0 / mu[keep]
         return lam, (Z[:, keep] if vectors else None)
+
+
+    def with_translation_invariance(self, R_t):
+        """The system with its stiffness block K_eff projected so that K_eff R_t = 0 exactly for the
+        rigid translations R_t (n, k) (free coordinates): in uniform flow with uniform gravity a
+        translated aircraft feels the same forces. The assembled tangent keeps that only to its
+        round-off (eps x the axial stiffness x the node distances), which alone moves a free
+        aircraft's phugoid by a few 1e-6; the projection K (I - P) (P the orthogonal projector on
+        R_t) changes nothing on the complement of the translations."""
+        n = self.n_q
+        R_t = np.asarray(R_t, dtype=float)
+        A = self.A.copy()
+        K_block = A[n:2 * n, :n]
+        A[n:2 * n, :n] = K_block - (K_block @ R_t) @ np.linalg.solve(R_t.T @ R_t, R_t.T)
+        return replace(self, A=A)
+
+
+def shift_invert_refined(A, E, n, shift, max_iterations=4):
+    """S = (A - s E)^-1 E by LU and iterative refinement: the residual E - (A - s E) S with the
+    stiffness block's product A[n:2n, :n] S[:n] (the large entries) nearly exact (split_product),
+    the rest in double precision; stops when a correction no longer shrinks."""
+    B = A - shift * E
+    lu = sl.lu_factor(B, check_finite=False)
+    S = sl.lu_solve(lu, E, check_finite=False)
+    K_block = B[n:2 * n, :n]
+    rest = B.copy()
+    rest[n:2 * n, :n] = 0.0
+    previous = np.inf
+    for _ in range(max_iterations):
+        residual = (E - rest @ S).astype(np.longdouble)
+        residual[n:2 * n] -= split_product(K_block, S[:n])
+        dS = sl.lu_solve(lu, residual.astype(np.float64), check_finite=False)
+        size = np.abs(dS).max()
+        if size >= previous:
+            break
+        S = S + dS
+        previous = size
+        if size <= 1e-12 * np.abs(S).max():      # the next would be below round-off
+            break
+    return S
+
+
+def _slices(X, axis, count, rho):
+    """X (2-D) as a sum of `count` float64 slices, each with at most 53 - rho significant bits
+    relative to the largest entry of its row (axis=1) or column (axis=0), and the remainder."""
+    out = []
+    rest = X.copy()
+    for _ in range(count):
+        mu = np.abs(rest).max(axis=axis, keepdims=True)
+        sigma = np.where(mu > 0, np.ldexp(1.0, (np.ceil(np.log2(np.where(mu > 0, mu, 1.0))) + rho).astype(int)), 0.0)
+        head = (rest + sigma) - sigma
+        out.append(head)
+        rest = rest - head
+    return out, rest
+
+
+def split_product(X, Y, count=3):
+    """X @ Y (np.longdouble) to about 2^-64 of |X| |Y| with float64 matrix products (error-free
+    splitting, Ozaki et al. 2012): X by rows and Y by columns into slices whose pairwise products
+    and their sums over the inner dimension k are exact in double precision; the slice products
+    summed in extended precision."""
+    k = X.shape[1]
+    rho = int(np.ceil((53 + np.log2(max(k, 2))) / 2))
+    xs, x_rest = _slices(X, 1, count, rho)
+    ys, y_rest = _slices(Y, 0, count, rho)
+    out = np.zeros((X.shape[0], Y.shape[1]), dtype=np.longdouble)
+    for i, a in enumerate(xs):
+        for j, b in enumerate(ys):
+            if i + j < count + 1:
+                out += a @ b
+    # the remainders (below 2^(-count (53 - rho)) of the scales) in double precision
+    out += x_rest @ Y + sum(xs) @ y_rest
+    return out
 
 
 def static_aeroelastic(coupling, settings: StaticSettings = None, flow=None):
@@ -354,7 +437,13 @@ def steady_load_derivatives(coupling, free, state, h_q=1e-6, h_v=1e-4):
     """K_a = -d(f_aero)/dq and D_a = -d(f_aero)/dq_t (n_free x n_free, in the coordinates `free`:
     indices or directions, perturbation_directions) of the steady
     aerodynamic generalised forces at `state` (SystemState, at rest), by central differences of
-    Exudyn's RHS with the aerodynamics in its steady mode minus the same with it off."""
+    Exudyn's RHS with the aerodynamics in its steady mode minus the same with it off.
+
+    The difference carries the round-off of the structure's forces in the RHS (eps |f_struct| / h):
+    at h_q = 1e-5 it is smaller (the VLM Helios' phugoid of the half and full models 2.2e-6 apart
+    against 6.3e-6), but a step that large moved a linear thrust response of the small flying wing
+    (tests/test_flight_response.py) by 8e-4 of its peak (strip loads that are not smooth at that
+    scale); 1e-6 stays."""
     sd = coupling.model.mbs.systemData
     q0 = np.array(state.q, dtype=float)
     v0 = np.zeros_like(q0)

@@ -361,7 +361,12 @@ class FreeFlight:
         initial state, which trim leaves at the trimmed one) with the body free (supports off)."""
         self.supports_active(False)
         try:
-            return linearise_coupled(self.coupling, state)
+            system = linearise_coupled(self.coupling, state)
+            if self.coupling.flow.gust is not None:      # a gust field depends on position
+                return system
+            # forward, plunge (and side) translations: no stiffness in uniform flow and gravity
+            translations = [0, 1] + ([] if self.symmetric else [3])
+            return system.with_translation_invariance(self.rigid_body_modes(system)[:, translations])
         finally:
             self.supports_active(True)
 
@@ -414,7 +419,7 @@ class FreeFlight:
         W = sl.block_diag(T, T, np.eye(na))
         A, E = W.T @ system.A @ W, W.T @ system.E @ W
         A[:, [0, 1] if self.symmetric else [0, 1, 3]] = 0.0      # translations (order of rigid_body_modes)
-        lam, Z = replace(system, A=A, E=E).eigen()
+        lam, Z = replace(system, A=A, E=E).eigen(refine=True)
         return lam, W @ Z
 
     def rigid_content(self, system, velocities):

@@ -26,9 +26,8 @@ from aero.vlm_unsteady import WakeSettings, wake_edges
 from .errors import InputError
 from .full_span import LEFT, MIRRORED, check_symmetric_half, full_span_data, mirrored_section
 from .physics.aero_coupling import AeroCoupling, FlowCondition
-from .physics.aero_models import (StripSettings, VLMSettings, make_operator, nonlinear_strip_model, stacked_operator,
-                                  downwash_mixing,
-                                  nonlinear_vlm_model)
+from .physics.aero_models import (JoinedStrips, StripSettings, VLMSettings, downwash_mixing, downwash_model,
+                                  make_operator, nonlinear_strip_model, nonlinear_vlm_model, stacked_operator)
 from .physics.controls import ControlSurface, check_overlap, strip_gains
 from .physics.flight import FreeFlight, PointDrag, Propulsor, TrimSettings
 from .physics.geometry import ArcSegment, StraightSegment, discretise_axis
@@ -324,6 +323,7 @@ class Case:
         case.check_arc_lengths()
         case.check_controls()
         case.check_attachments()
+        case.check_half_model_surfaces()
         if case.has_aero:
             check_strip_settings(case.aero_spec().strip)
         case.check_closed_form_references()
@@ -420,8 +420,8 @@ class Case:
                 within(item["member"], item["s"], f"flight.{key}[{i}].s")
         if not aero:
             return
-        s = axes[aero["member"]].s
         for i, pd in enumerate(flight["drag_points"]):
+            s = axes[pd["member"]].s
             nearest = s[np.argmin(np.abs(s - pd["s"]))]
             if abs(nearest - pd["s"]) > 1e-6 * max(s[-1], 1.0):
                 raise InputError(f"flight.drag_points[{i}].s", f"must be at a node of {pd['member']!r} (nearest "
@@ -758,41 +758,58 @@ class Case:
             coupling.section_polar = aero.section_polar
         return coupling
 
-    def _surfaces_coupling(self, model, aero, chord, ref, speed, kind, vlm_overrides=None):
-        """AeroCoupling over the [aero] member and the further surfaces. Strip theory: one strip
-        operator per surface, side by side (aero_models.stacked_operator), with each surface's
-        quasi-steady downwash from the [aero] member's angle of attack; VLM: all surfaces in one
-        lattice (the wing's wake reaches the tail)."""
-        surfaces = [(aero.member, chord, ref, aero.strip, 0.0, "aero.strip")]
+    def _lifting_surfaces(self, model, aero):
+        """(member, chord (n,), reference-axis fraction (n,), StripSettings, downwash_gradient, table)
+        of every lifting surface on the nodes of a built model: the [aero] member first, then the
+        [aero.surfaces.<name>] in their order (table: the case-file table naming its fields)."""
+        chord, ref = aero.distribution(model.members[aero.member].axis.s)
+        surfaces = [(aero.member, chord, ref, aero.strip, 0.0, "aero")]
         for sf in aero.surfaces:
             s_chord, s_ref = sf.distribution(model.members[sf.member].axis.s)
-            surfaces.append((sf.member, s_chord, s_ref, sf.strip, sf.downwash_gradient, f"aero.surfaces.{sf.name}.strip"))
+            surfaces.append((sf.member, s_chord, s_ref, sf.strip, sf.downwash_gradient, f"aero.surfaces.{sf.name}"))
+        return surfaces
+
+    def _surfaces_coupling(self, model, aero, chord, ref, speed, kind, vlm_overrides=None):
+        """AeroCoupling over the [aero] member and the further surfaces (_surfaces_operator) of a
+        clamped or prescribed-root model at the [aero] flow."""
+        surfaces = self._lifting_surfaces(model, aero)
+        for *_, strip, _, table in surfaces:
+            if strip.compressibility != "none":
+                raise InputError(f"{table}.strip.compressibility", "compressibility needs a Mach number: it applies "
+                                 "to free-flight conditions only; set it to 'none' here")
         flow = FlowCondition(speed or 10.0, aero.density, direction_G=aero.flow_direction)
+        operator, _, strip_chords = self._surfaces_operator(model, aero, surfaces, kind,
+                                                            replace(aero.vlm, **(vlm_overrides or {})))
+        return AeroCoupling(model, [m for m, *_ in surfaces], flow, operator, chord=strip_chords)
+
+    def _surfaces_operator(self, model, aero, surfaces, kind, vlm, strip_of=None):
+        """(operator, strip providers, strip chords (N,)) of the lifting surfaces of
+        _lifting_surfaces. Strip theory: one strip operator per surface (section data
+        strip_of(StripSettings) of each surface's, default its own), side by side
+        (aero_models.stacked_operator), with each surface's quasi-steady downwash from the [aero]
+        member's angle of attack; VLM (settings vlm): all surfaces in one lattice (the wing's wake
+        reaches the tail; providers empty)."""
         members = [m for m, *_ in surfaces]
         strip_chords = np.concatenate([0.5 * (c[:-1] + c[1:]) for _, c, *_ in surfaces])
         if kind == "vlm":
-            for sf in aero.surfaces:
-                if sf.downwash_gradient:
-                    raise InputError(f"aero.surfaces.{sf.name}.downwash_gradient", "the VLM computes the downwash "
-                                     "of the wing at the tail itself (one lattice): leave it 0")
-            vlm = replace(aero.vlm, **(vlm_overrides or {}))
+            for _, _, _, _, gradient, table in surfaces:
+                if gradient:
+                    raise InputError(f"{table}.downwash_gradient", "the VLM computes the downwash of the wing at "
+                                     "the tail itself (one lattice): leave it 0")
             with aero_input("vlm"):
                 operator = make_operator(model, members, "vlm", [c for _, c, *_ in surfaces],
                                          [r for _, _, r, *_ in surfaces], mirror_plane=aero.mirror_plane,
                                          **vlm.operator_options())
-            return AeroCoupling(model, members, flow, operator, chord=strip_chords)
+            return operator, [], strip_chords
         providers, n_strips = [], []
-        for member, c, r, strip, _, where in surfaces:
-            if strip.compressibility != "none":
-                raise InputError(f"{where}.compressibility", "compressibility needs a Mach number: it applies to "
-                                 "free-flight conditions only; set it to 'none' here")
-            with aero_input("strip"):
-                providers.append(make_operator(model, member, "strip", c, r, **strip.operator_options()))
+        for member, c, r, strip, _, table in surfaces:
+            with aero_input("strip", table):
+                options = (strip if strip_of is None else strip_of(strip)).operator_options()
+                providers.append(make_operator(model, member, "strip", c, r, **options))
             n_strips.append(len(model.members[member].elements))
         mixing = downwash_mixing(n_strips, model.members[aero.member].axis.element_lengths,
                                  [g for *_, g, _ in surfaces])
-        return AeroCoupling(model, members, flow, stacked_operator(providers, n_strips, input_mixing=mixing),
-                            chord=strip_chords)
+        return stacked_operator(providers, n_strips, input_mixing=mixing), providers, strip_chords
 
     def with_strip_unsteady(self, variant, where):
         """A copy of the case whose [aero.strip] unsteady model is `variant`: 'fit', 'fit:n',
@@ -853,45 +870,78 @@ class Case:
         # gravity acts through FreeFlight, turned with the attitude ([environment] gravity is zero here)
         model = build_model(self.model_spec(point_masses=condition.point_masses, stiffness_factor=stiffness_factor,
                                             gravity=False))
-        if aero.surfaces:
-            raise InputError("aero.surfaces", "free flight (trim, flight modes) takes the [aero] member as its only "
-                             "lifting surface: further surfaces are for clamped or prescribed-root analyses")
-        member = aero.member
-        s = model.members[member].axis.s
-        chord, ref = aero.distribution(s)
-        controls, gains = self.control_surfaces(), self.control_gains(model)
+        surfaces = self._lifting_surfaces(model, aero)
+        members = [m for m, *_ in surfaces]
+        lifting = aero.member if len(surfaces) == 1 else members    # one member: the single-surface operators
+        chord, ref = surfaces[0][1], surfaces[0][2]
+        controls = self.control_surfaces()
+        gains = self.coupling_gains(self.control_gains(model), controls, model, members)
+        strips = {member: strip for member, _, _, strip, _, _ in surfaces}
         if kind == "strip":
-            with aero_input("strip"):
-                provider = make_operator(model, member, "strip", chord, ref,
-                                         **strip_options(aero.strip, flight, condition).operator_options())
-            control_section_data(provider, controls, gains, aero.strip, flight, condition)
+            for *_, strip, _, table in surfaces[1:]:
+                if strip.compressibility != aero.strip.compressibility:
+                    raise InputError(f"{table}.strip.compressibility", f"must be the [aero.strip] one "
+                                     f"({aero.strip.compressibility!r}) in free flight: the Mach number is the "
+                                     "aircraft's")
+            if len(surfaces) == 1:
+                with aero_input("strip"):
+                    provider = make_operator(model, aero.member, "strip", chord, ref,
+                                             **strip_options(aero.strip, flight, condition).operator_options())
+                steady_strips, downwash = provider, None
+            else:
+                provider, providers, _ = self._surfaces_operator(
+                    model, aero, surfaces, "strip", aero.vlm, lambda strip: strip_options(strip, flight, condition))
+                steady_strips = JoinedStrips(providers)
+                downwash = downwash_model([len(model.members[m].elements) for m in members],
+                                          model.members[aero.member].axis.element_lengths,
+                                          [g for *_, g, _ in surfaces])
+            control_section_data(steady_strips, controls, gains, strips, flight, condition)
             compressible_at = None
             if aero.strip.compressibility == "prandtl_glauert":
                 mach = flight.mach(condition)
                 compressible_at = (mach, flight.flow(condition)[0] / mach) if mach > 0 else None
-            steady = nonlinear_strip_model(provider, compressible_at)
+            steady = nonlinear_strip_model(steady_strips, compressible_at, downwash)
         else:
             vlm = aero.vlm
-            with aero_input("vlm"):
-                provider = make_operator(model, member, "vlm", chord, ref, mirror_plane=aero.mirror_plane,
-                                         **vlm.operator_options())
+            if len(surfaces) == 1:
+                with aero_input("vlm"):
+                    provider = make_operator(model, aero.member, "vlm", chord, ref,
+                                             mirror_plane=aero.mirror_plane, **vlm.operator_options())
+            else:
+                provider, _, _ = self._surfaces_operator(model, aero, surfaces, "vlm", vlm)
             airfoil = None
             if flight.vlm_airfoil_corrections:
-                with aero_input("strip"):
-                    airfoil = make_operator(model, member, "strip", chord, ref, **strip_options(
-                        aero.strip, flight, condition, compressible=False).operator_options())
-                control_section_data(airfoil, controls, gains, aero.strip, flight, condition, compressible=False)
-            steady = nonlinear_vlm_model(model, member, chord, ref, n_chordwise=vlm.n_chordwise,
-                                         mirror_plane=aero.mirror_plane, cd0=aero.strip.cd0,
+                incompressible = [make_operator(model, member, "strip", c, r, **strip_options(
+                    strip, flight, condition, compressible=False).operator_options())
+                    for member, c, r, strip, _, table in surfaces]
+                airfoil = incompressible[0] if len(surfaces) == 1 else JoinedStrips(incompressible)
+                control_section_data(airfoil, controls, gains, strips, flight, condition, compressible=False)
+            cd0 = np.concatenate([np.full(len(model.members[m].elements), strip.cd0)
+                                  for m, _, _, strip, _, _ in surfaces])
+            steady = nonlinear_vlm_model(model, lifting,
+                                         chord if len(surfaces) == 1 else [c for _, c, *_ in surfaces],
+                                         ref if len(surfaces) == 1 else [r for _, _, r, *_ in surfaces],
+                                         n_chordwise=vlm.n_chordwise, mirror_plane=aero.mirror_plane,
+                                         cd0=aero.strip.cd0 if len(surfaces) == 1 else cd0,
                                          controls=[(c.hinge_chord, gains[c.name]) for c in controls],
                                          chord_spacing=vlm.chord_spacing, airfoil=airfoil,
                                          induced_drag=vlm.induced_drag, tip_inset=vlm.tip_inset,
                                          spanwise_subdivisions=vlm.spanwise_subdivisions)
         V, rho = flight.flow(condition)
-        cp = AeroCoupling(model, member, FlowCondition(V, rho), provider, steady_model=steady,
-                          chord=0.5 * (chord[:-1] + chord[1:]), reference_length=float(np.mean(chord)))
+        strip_chords = np.concatenate([0.5 * (c[:-1] + c[1:]) for _, c, *_ in surfaces])
+        # the reference length of flight-mode shares: the [aero] member's mean chord
+        cp = AeroCoupling(model, lifting, FlowCondition(V, rho), provider, steady_model=steady,
+                          chord=strip_chords, reference_length=float(np.mean(chord)))
         return FreeFlight(cp, flight.propulsors, flight_path_deg=condition.flight_path_deg,
                           gravity=flight.gravity, drags=flight.drag_points, controls=gains)
+
+    def coupling_gains(self, gains, controls, model, members):
+        """name -> (N,) gains over the strips of a coupling of `members` (in that order) from the
+        per-member gains of control_gains (zero on the other members' strips)."""
+        n = {m: len(model.members[m].elements) for m in members}
+        member_of = {c.name: c.member for c in controls}
+        return {name: np.concatenate([gain if member_of[name] == m else np.zeros(n[m]) for m in members])
+                for name, gain in gains.items()}
 
     # ------------------------------------------------------------------ control surfaces
     def control_surfaces(self):
@@ -919,8 +969,11 @@ class Case:
         return f"controls.{name}" if self.data["controls"] else "flight"
 
     def lifting_members(self):
-        """Members carrying aerodynamic strips (the [aero] member)."""
-        return [self.data["aero"]["member"]] if self.has_aero else []
+        """Members carrying aerodynamic strips: the [aero] member and those of [aero.surfaces]."""
+        if not self.has_aero:
+            return []
+        aero = self.data["aero"]
+        return [aero["member"]] + [t["member"] for t in (aero.get("surfaces") or {}).values()]
 
     def _gains(self, axes):
         """name -> (N,) strip gains of the controls on member axes (AxisDiscretisation per member):
@@ -948,6 +1001,25 @@ class Case:
         if aero and aero["mirror_plane"] == "xz":
             return "aero.mirror_plane 'xz'"
         return None
+
+    def check_half_model_surfaces(self):
+        """In a half model (half_model_field) no lifting surface lies in the symmetry plane (a fin
+        on the plane: its mirror image is itself, and the half model's loads would be those of two
+        fins and its sideslip none): InputError naming the surface's member field."""
+        half = self.half_model_field()
+        if not half or not self.has_aero:
+            return
+        axes = self.member_axes()
+        root = axes[self.root_member]
+        y_plane = float(np.interp(self.data["root"]["s"], root.s, root.r_G[:, 1]))
+        aero = self.data["aero"]
+        tables = [("aero.member", aero["member"])] + [(f"aero.surfaces.{name}.member", t["member"])
+                                                        for name, t in aero["surfaces"].items()]
+        for where, member in tables:
+            r = axes[member].r_G
+            if np.all(np.abs(r[:, 1] - y_plane) <= 1e-6 * max(float(axes[member].s[-1]), 1.0)):
+                raise InputError(where, f"member {member!r} lies in the symmetry plane y_G = {y_plane:g} m of a half "
+                                 f"model ({half}): a fin cannot be represented there; model the full span")
 
     def check_controls(self):
         """Each control surface on a lifting member, its s_range within the member and covering a
@@ -988,14 +1060,17 @@ class Case:
 
 def control_section_data(provider, controls, gains, strip, flight, condition, compressible=True):
     """Put each control's own strip-theory flap derivatives (effectiveness, cm_per_rad; None keeps
-    the [aero.strip] values) on its strips of a strip provider of make_operator, with the
-    compressibility of strip_options."""
+    the strip settings' values) on its strips of a strip provider of make_operator (or
+    JoinedStrips), with the compressibility of strip_options. strip: the StripSettings of the
+    strips, or member -> StripSettings of each lifting surface's; gains: name -> (N,) over the
+    provider's strips."""
     theory = provider.model
     for c in controls:
         if c.effectiveness is None and c.cm_per_rad is None:
             continue
-        local = strip_options(replace(strip, flap_effectiveness=strip.flap_effectiveness if c.effectiveness is None
-                                      else c.effectiveness, flap_cm=strip.flap_cm if c.cm_per_rad is None
+        own = strip[c.member] if isinstance(strip, dict) else strip
+        local = strip_options(replace(own, flap_effectiveness=own.flap_effectiveness if c.effectiveness is None
+                                      else c.effectiveness, flap_cm=own.flap_cm if c.cm_per_rad is None
                                       else c.cm_per_rad), flight, condition, compressible)
         on = gains[c.name] != 0.0
         theory.flap_effectiveness[on] = local.flap_effectiveness

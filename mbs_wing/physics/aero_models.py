@@ -1,7 +1,7 @@
 """Aerodynamic operators for a beam member, from the `aero` package: the member's nodes are the
 span stations (its elements the strips), with the section frames of the model's initial state
 (the static solution once solved, so operators built after it follow the deformed wing)."""
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 import scipy.linalg as sl
@@ -154,7 +154,39 @@ def stacked_operator(providers, n_strips, input_mixing=None):
     return provider
 
 
-def nonlinear_strip_model(provider, compressible_at=None):
+#: StripTheory's per-strip section data (aero.strip.StripTheory)
+STRIP_SECTION_DATA = ("lift_slope", "alpha0", "cm0", "ac_fraction", "flap_effectiveness", "flap_cm", "cd0")
+
+
+class JoinedStrips:
+    """The strip-theory providers of several lifting surfaces joined for their nonlinear steady
+    loads: `.model` one StripTheory over all their strips in the coupling's order (each strip
+    keeps its own surface's section data), as a single surface's provider has (the linear state
+    space stays stacked_operator's). The surfaces' added_mass must agree."""
+
+    def __init__(self, providers, where="aero.surfaces"):
+        from aero.strip import StripGeometry, StripTheory
+        theories = [p.model for p in providers]
+        if len({t.added_mass for t in theories}) > 1:
+            raise InputError(f"{where}.strip.added_mass", "must be the same on every lifting surface (the steady "
+                             "pitch damping of the free-flight loads)")
+        geo = StripGeometry(*[np.concatenate([getattr(t.geo, f.name) for t in theories])
+                              for f in fields(StripGeometry)])
+        data = {k: np.concatenate([getattr(t, k) for t in theories]) for k in STRIP_SECTION_DATA}
+        self.model = StripTheory(geometry=geo, unsteady="quasi_steady", added_mass=theories[0].added_mass, **data)
+
+
+def downwash_model(n_strips, main_widths, gradients):
+    """(n_main, weights (n_main,), gradient (N,)) of nonlinear_strip_model's quasi-steady downwash
+    of surfaces side by side (downwash_mixing's, for the nonlinear steady loads); None when every
+    gradient is zero."""
+    if not np.any(gradients):
+        return None
+    weights = np.asarray(main_widths, dtype=float) / np.sum(main_widths)
+    return int(n_strips[0]), weights, np.repeat(np.asarray(gradients, float), n_strips)
+
+
+def nonlinear_strip_model(provider, compressible_at=None, downwash=None):
     """Nonlinear steady strip loads for AeroCoupling(steady_model=...) from a strip provider of
     make_operator (same strips and section data): the aero package's StripTheory evaluated on
     the deformed strip frames with the local relative flow and the flap deflection of the
@@ -163,7 +195,11 @@ def nonlinear_strip_model(provider, compressible_at=None):
     compressible_at: optional (mach, speed_of_sound (m/s)) of the provider's section data when
     they carry the Prandtl-Glauert factor of that Mach number: each strip's lift slope, cm0 and
     flap cm then follow the Mach number |v_rel| / a of its relative air speed, 1/sqrt(1 - M^2) relative to the
-    reference one, so that speed perturbations (the phugoid) see the Mach dependence of lift."""
+    reference one, so that speed perturbations (the phugoid) see the Mach dependence of lift.
+
+    downwash: optional (n_main, weights (n_main,), gradient (N,)) of downwash_model: every strip's
+    relative air velocity loses gradient x the main surface's width-weighted mean normalwash along
+    its normal (the first n_main strips are the main surface; downwash_mixing's linear model)."""
     theory = getattr(provider, "model", None)
     if theory is None:
         raise InputError("aero.model", "the nonlinear steady model needs a strip-theory operator")
@@ -178,6 +214,10 @@ def nonlinear_strip_model(provider, compressible_at=None):
         if flap_deflection is None:
             flap_deflection = coupling.flap_deflection
         strips = theory.at_geometry(frames.r_G, frames.chord_G, frames.normal_G)
+        if downwash is not None:
+            n_main, weights, gradient = downwash
+            w_main = weights @ np.einsum("ij,ij->i", V_rel[:n_main], frames.normal_G[:n_main])
+            V_rel = V_rel - (gradient * w_main)[:, None] * frames.normal_G
         if compressible_at is not None:
             # the Mach number of the local relative air speed (the condition's Mach at rest in
             # the steady flight, so trim keeps the condition's factor)
@@ -200,8 +240,10 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
     velocity at each collocation point is the air velocity minus the rigid motion of its strip
     (v + omega x r), controls: (hinge chord fraction, gain (N,)) pairs of the control surfaces
     (physics.controls), each run of strips with one gain a lattice control surface deflected by
-    the evaluation's flap deflection of its strips, and a profile drag cd0 acts
-    along the in-plane flow of each strip. Loads are returned about the element midpoints.
+    the evaluation's flap deflection of its strips, and a profile drag cd0 (a number or one per
+    strip) acts along the in-plane flow of each strip. Loads are returned about the element midpoints.
+    member: a member name, or several (lifting surfaces of one lattice: chord and ref_fraction
+    then one per member, the strips and the controls' gains over all of them in that order).
     airfoil: optional strip-theory provider of make_operator (the [aero.strip] section data):
     its camber moment cm0 and its table flap derivatives are added per strip
     (StripTheory.airfoil_increments) and the lattice then has no control surface.
@@ -215,26 +257,41 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
     from aero.lattice import ControlSurface, build_lattice_from_sections
     from aero.vlm_steady import solve_steady
     from aero.errors import AeroInputError
-    n_nodes = len(model.members[member].nodes)
-    chord = np.broadcast_to(np.asarray(chord, dtype=float), (n_nodes,)).copy()
-    ref_fraction = np.broadcast_to(np.asarray(ref_fraction, dtype=float), (n_nodes,)).copy()
+    single = isinstance(member, str)
+    members = [member] if single else list(member)
+    chords = [chord] if single else list(chord)
+    refs = [ref_fraction] if single else list(ref_fraction)
+    n_nodes = [len(model.members[m].nodes) for m in members]
+    chords = [np.broadcast_to(np.asarray(c, dtype=float), (n,)).copy() for c, n in zip(chords, n_nodes)]
+    refs = [np.broadcast_to(np.asarray(r, dtype=float), (n,)).copy() for r, n in zip(refs, n_nodes)]
+    offsets = np.cumsum([0] + [n - 1 for n in n_nodes])
     from .controls import strip_runs
     theory = None if airfoil is None else getattr(airfoil, "model", None)
     if airfoil is not None and theory is None:
         raise InputError("aero.strip", "VLM airfoil corrections need a strip-theory operator")
-    runs = [(float(hinge), run) for hinge, gain in controls for run in strip_runs(gain)] if theory is None else []
-    surfaces = tuple(ControlSurface(f"control_{i}", hinge, run) for i, (hinge, run) in enumerate(runs))
-    chord_strip = 0.5 * (chord[:-1] + chord[1:])
+    # a lattice control surface per run of strips with one gain, in its surface's own strips
+    runs = [(float(hinge), k, run) for hinge, gain in controls for k in range(len(members))
+            for run in strip_runs(np.asarray(gain)[offsets[k]:offsets[k + 1]])] if theory is None else []
+    surfaces = tuple(ControlSurface(f"control_{i}", hinge, run, surface=k) for i, (hinge, k, run) in enumerate(runs))
+    first_strip = {c.name: int(offsets[c.surface] + c.strips[0]) for c in surfaces}
+    chord_strip = np.concatenate([0.5 * (c[:-1] + c[1:]) for c in chords])
 
     last = {}
+
+    def stations():
+        """Lattice arguments (positions, chord and normal directions, chords, reference fractions)
+        of the deformed members: arrays of one surface, per-surface lists of several."""
+        parts = []
+        for m, c, r in zip(members, chords, refs):
+            C = model.node_rotations(m)
+            parts.append((model.node_positions(m), -C[:, :, 1], C[:, :, 2], c, r))
+        return parts[0] if single else tuple(list(x) for x in zip(*parts))
 
     def steady(coupling, frames, V_rel, w_slope, flap_deflection=None):
         if flap_deflection is None:
             flap_deflection = coupling.flap_deflection
-        C = model.node_rotations(member)
         try:
-            lat = build_lattice_from_sections(model.node_positions(member), -C[:, :, 1], C[:, :, 2], chord,
-                                              ref_fraction, n_chordwise, chord_spacing=chord_spacing,
+            lat = build_lattice_from_sections(*stations(), n_chordwise, chord_spacing=chord_spacing,
                                               spanwise_subdivisions=spanwise_subdivisions,
                                               mirror_plane=mirror_plane, control_surfaces=surfaces,
                                               tip_inset=tip_inset)
@@ -247,7 +304,7 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
         j = lat.panel_strip
         V_air = coupling.flow.velocity_G
         onset = V_air[None, :] - frames.v_G[j] - np.cross(frames.omega_G[j], lat.colloc_G - frames.r_G[j])
-        deflections = {c.name: float(flap_deflection[c.strips[0]]) for c in surfaces} or None
+        deflections = {c.name: float(flap_deflection[first_strip[c.name]]) for c in surfaces} or None
         res = solve_steady(lat, onset, coupling.flow.density, wake_direction=V_air / np.linalg.norm(V_air),
                            deflections=deflections)
         loads = res.strip_loads()
@@ -258,11 +315,11 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
             e_V = res.v_ref_G / np.linalg.norm(res.v_ref_G)
             F += (res.induced_drag_trefftz_strips - F @ e_V)[:, None] * e_V
         M = loads.moment_G + np.cross(lat.strip_ref_G - frames.r_G, loads.force_G)
-        if cd0:
+        if np.any(cd0):
             n, c = frames.normal_G, frames.chord_G
             v_in = np.einsum("ij,ij->i", V_rel, c)[:, None] * c + np.einsum("ij,ij->i", V_rel, n)[:, None] * n
             speed = np.linalg.norm(v_in, axis=1)
-            F += (0.5 * coupling.flow.density * speed * chord_strip * cd0 * lat.strip_width)[:, None] * v_in
+            F += (0.5 * coupling.flow.density * speed * chord_strip * np.asarray(cd0) * lat.strip_width)[:, None] * v_in
         if theory is not None:
             extra = theory.at_geometry(frames.r_G, frames.chord_G, frames.normal_G).airfoil_increments(
                 V_rel, coupling.flow.density, flap_deflection)

@@ -190,11 +190,14 @@ class FreeFlight:
             self._attach_drag(pd, f"flight.drag_points[{i}]")
 
     def _attach_drag(self, pd, where):
-        """Attach a PointDrag to the strip of the element next to its node (initial geometry)."""
+        """Attach a PointDrag to the strip of the element next to its node (initial geometry) of its
+        member, a lifting member of the coupling."""
         model, cp = self.model, self.coupling
-        if pd.member != cp.member:
-            raise InputError(f"{where}.member", f"must be the aerodynamic member {cp.member!r}, got {pd.member!r}")
+        if pd.member not in cp.members:
+            raise InputError(f"{where}.member", f"must be a lifting member (its strip carries the drag): "
+                             f"{', '.join(cp.members)}; got {pd.member!r}")
         h = model.members[pd.member]
+        strips = cp.geometry.member_strips[pd.member]
         i = int(np.argmin(np.abs(h.axis.s - pd.s)))
         if abs(h.axis.s[i] - pd.s) > 1e-6 * max(h.axis.s[-1], 1.0):
             raise InputError(f"{where}.s", f"must be at a node of {pd.member!r} (nearest {h.axis.s[i]:.6g} m)")
@@ -205,7 +208,8 @@ class FreeFlight:
         r_node = model.node_positions(pd.member, exu.ConfigurationType.Initial)[i]
         C_node = model.node_rotations(pd.member, exu.ConfigurationType.Initial)[i]
         r_point = r_node + C_node @ np.asarray(pd.offset_S, float)
-        strip = max(i - 1, 0) if pd.strip_before_node else min(i, cp.n_strips - 1)
+        n_member = strips.stop - strips.start
+        strip = strips.start + (max(i - 1, 0) if pd.strip_before_node else min(i, n_member - 1))
         frames = cp.frames(exu.ConfigurationType.Initial)
         cp.add_point_drag(strip, frames.C_GS[strip].T @ (r_point - frames.r_G[strip]), pd.area * pd.cd * pd.share)
 

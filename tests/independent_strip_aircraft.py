@@ -186,7 +186,7 @@ class StripAircraft:
 
     def at_trim(self, u0, alpha0, deflections):
         """Fix the trim state for loads_S (stability axes of alpha0, controls at deflections)."""
-        self.u0, self.alpha0, self.deflections = u0, alpha0, dict(deflections)
+        self.u0, self.trim_alpha, self.deflections = u0, alpha0, dict(deflections)
         self.R_GS = R_GB @ R_BS(alpha0)
         return self
 

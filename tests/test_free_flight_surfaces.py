@@ -97,7 +97,9 @@ def independent():
     ac.at_trim(SPEED, alpha, {"elevator": elevator})
     lon, lat, _, _ = VLMRigidAircraft.derivatives(ac, rel_step=1e-5, length=10.0)
     Ix, Iy, Iz, Izx = stability_axes_inertia(R_GB.T @ ac.J_G @ R_GB, alpha)
-    rigid = RigidAircraft(mass=ac.mass, Ix=Ix, Iy=Iy, Iz=Iz, Izx=Izx, u0=SPEED, theta0=alpha, g=GRAVITY)
+    # theta0: the pitch attitude of the stability x axis (along the trim velocity), the flight-path
+    # angle: zero in level flight (not alpha, the body's attitude)
+    rigid = RigidAircraft(mass=ac.mass, Ix=Ix, Iy=Iy, Iz=Iz, Izx=Izx, u0=SPEED, theta0=0.0, g=GRAVITY)
     modes = longitudinal_modes(longitudinal_matrix(rigid, lon))
     modes.update(lateral_modes(lateral_matrix(rigid, lat)))
     return {"alpha": alpha, "elevator": elevator, "thrust": thrust,
@@ -124,6 +126,19 @@ def test_rigid_limit_trim_equals_the_independent_strip_model(independent, stiffe
     assert trim.controls["elevator"] == pytest.approx(independent["elevator"], rel=2e-3)
     assert trim.thrust == pytest.approx(independent["thrust"], rel=2e-3)
     assert set(trim.tip_deflection) == {"wing", "fuselage", "tail", "fin"}
+
+
+@pytest.mark.parametrize("mode", ["phugoid", "short_period", "roll", "spiral", "dutch_roll"])
+def test_rigid_limit_flight_modes_within_1_percent(independent, stiffened, mode):
+    """Acceptance: the linear flight modes of the stiffened aircraft (strip theory, quasi-steady,
+    no added mass; wing sections x 1e4, the other members `rigid`) within 1 % of the classical
+    rigid-aircraft model (Etkin & Reid's small-perturbation equations, derivatives of the
+    independent strip model by central differences). Measured |lambda - lambda_ref| / |lambda_ref|:
+    phugoid 0.02 %, short period 0.005 %, roll 6e-4 %, spiral 0.14 %, Dutch roll 3e-4 % (the
+    stiffened wing still bends a little)."""
+    got, expected = stiffened["modes"][mode], independent["modes"][mode]
+    assert got is not None, mode
+    assert abs(got - expected) / abs(expected) < 0.01
 
 
 def test_vlm_trim_and_flight_modes_of_all_surfaces_in_one_lattice():

@@ -22,7 +22,7 @@ import numpy as np
 import scipy.linalg as sl
 import exudyn as exu
 
-from .linear import linearise_structure, LinearStructure, initialised_solver
+from .linear import joint_geometric_stiffness, linearise_structure, LinearStructure, initialised_solver
 from .static import solve_static, StaticSettings, StaticResult
 from .model import SystemState
 from .aero_geometry import LatticeFoldError, coordinate_derivative, perturbation_directions
@@ -249,6 +249,11 @@ def linearise_coupled(coupling, state=None, structure=None, flow=None, load_map=
         # full RHS (aero on minus aero off, so the structural round-off cancels); the linear
         # operator adds only its unsteady increment over the steady gain
         K_qs, D_qs = steady_load_derivatives(coupling, coords, state)
+        if lin.T is not None:
+            # the joints turning with the structure under the steady loads they pass on (the
+            # structure above was linearised with the aerodynamics off): a lifting surface on a
+            # joined or rigid member
+            K_qs = K_qs - joint_geometric_stiffness(model, lin.T, steady_load_vector(coupling, state))
         dD = ss.D - coupling.D_ss
         D_eff = lin.D + D_qs - G @ (dD @ T_v + ss.E @ T_q)
         K_eff = lin.K + K_qs - G @ dD @ T_q
@@ -358,6 +363,18 @@ def steady_load_derivatives(coupling, free, state, h_q=1e-6, h_v=1e-4):
         sd.SetODE2Coordinates(q0, CFG.Current)
         sd.SetODE2Coordinates_t(v0, CFG.Current)
     return K, D
+
+
+def steady_load_vector(coupling, state):
+    """(n_ode2,) the steady aerodynamic generalised forces at `state` (at rest): the ODE2
+    right-hand side with the aerodynamics steady minus off."""
+    v0 = np.zeros_like(np.asarray(state.q, dtype=float))
+    parts = []
+    for mode in ("steady", "off"):
+        with coupling.aero_mode(mode):
+            parts.append(nonlinear_rhs(coupling, state.q, v0))
+    coupling.model.mbs.systemData.SetODE2Coordinates_t(v0, CFG.Current)
+    return parts[0] - parts[1]
 
 
 def nonlinear_rhs(coupling, q, q_t):

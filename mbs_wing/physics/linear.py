@@ -200,16 +200,19 @@ def linearise_structure(model, include_loads=True, state=None):
                            free=free, n_ode2=n, T=T)
 
 
-def joint_geometric_stiffness(model, T):
+def joint_geometric_stiffness(model, T, f=None):
     """(n_free, n_free) -(dT/dq_free)^T f: the part of the reduced tangent of T(q)^T f(q) that
     comes from the joints turning with the structure (f: the right-hand side without joint
-    reactions, i.e. the force a slave node passes to its master). Zero in an unloaded state; the
-    derivative of T (its joined rows) by central differences along its own columns."""
+    reactions, i.e. the force a slave node passes to its master; default the model's at its
+    initial state, or a part of it given as f (n_ode2,), e.g. the aerodynamic loads). Zero in an
+    unloaded state; the derivative of T (its joined rows) by central differences along its own
+    columns."""
     mbs = model.mbs
     q0 = np.array(mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Initial))
-    solver = initialised_solver(mbs)
-    solver.ComputeODE2RHS(mbs)
-    f = np.array(solver.GetSystemResidual())[:q0.size]
+    if f is None:
+        solver = initialised_solver(mbs)
+        solver.ComputeODE2RHS(mbs)
+        f = np.array(solver.GetSystemResidual())[:q0.size]
     free, _ = reduction(model, q0)
     dependent, _ = _joined_rows(model, q0)
     if not np.any(f[dependent]):

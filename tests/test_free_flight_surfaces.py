@@ -151,6 +151,99 @@ def test_vlm_trim_and_flight_modes_of_all_surfaces_in_one_lattice():
     assert phugoid is not None and short is not None and ff.lateral_modes["roll"] is not None
 
 
+def _rudder_doublet(nonlinear):
+    """The flexible aircraft (strip theory) from trim, a 2 deg rudder doublet (`controls.rudder`
+    by name, each half a quarter of the Dutch-roll period): (times, yaw rate of the body, the
+    linear dutch_roll eigenvalue of the free-free system about the same trim)."""
+    import exudyn as exu
+    from mbs_wing.physics.inputs import InputSchedule
+    from mbs_wing.physics.response import ResponseInputs, flight_response
+    case = validate_case(conventional_aircraft())
+    flight = case.flight_spec()
+    ff = case.free_flight(flight.conditions[0])
+    body = ff.model.body_node
+    yaw_rate = {"yaw_rate": lambda model: float(model.mbs.GetNodeOutput(body, exu.OutputVariableType.AngularVelocity)[2])}
+    duration = np.pi / 3.23          # half the period of the Dutch roll (3.23 rad/s, measured below)
+    doublet = InputSchedule("doublet", np.radians(2.0), 0.0, duration)
+    r = flight_response(ff, flight.trim, ResponseInputs(controls={"rudder": doublet}), t_end=8.0, step_size=0.01,
+                        outputs=yaw_rate, nonlinear=nonlinear)
+    ff.flight_modes(r.system, max_frequency=50.0)
+    t, y = (r.t_nonlinear, r.nonlinear["yaw_rate"]) if nonlinear else (r.t_linear, r.linear["yaw_rate"])
+    after = t >= duration + 0.5
+    return t[after], y[after], ff.lateral_modes["dutch_roll"].eigenvalue
+
+
+def _check_dutch_roll(t, y, lam):
+    from mbs_wing.physics.response import fit_damped_sinusoid
+    fit = fit_damped_sinusoid(t, y)
+    assert fit.amplitude > 0.1 * np.abs(y).max()        # the doublet excites it
+    assert fit.omega == pytest.approx(lam.imag, rel=0.02)
+    assert fit.sigma == pytest.approx(lam.real, rel=0.02)
+
+
+def test_rudder_doublet_excites_the_dutch_roll_at_its_linear_frequency():
+    """A rudder doublet on the fin (linear free-free system about trim, trapezoidal rule): the yaw
+    rate after it (from 0.5 s after the doublet) is a damped sinusoid whose fitted frequency and
+    decay rate (response.fit_damped_sinusoid) are those of the eigenvalue labelled dutch_roll
+    (-1.89 + 3.23i 1/s). Measured: frequency 0.5 %, decay rate 0.2 % (the slow spiral, -0.027 1/s,
+    drifts under the fit); tolerance 2 %."""
+    _check_dutch_roll(*_rudder_doublet(nonlinear=False))
+
+
+@pytest.mark.slow
+def test_nonlinear_rudder_doublet_excites_the_dutch_roll_at_its_linear_frequency():
+    """The same doublet integrated nonlinearly (Exudyn, 8 s at 0.01 s: about 4 min under load).
+    Measured: frequency 0.4 %, decay rate 0.2 %; tolerance 2 %."""
+    _check_dutch_roll(*_rudder_doublet(nonlinear=True))
+
+
+def test_flight_modes_and_flight_response_analyses_of_the_aircraft(tmp_path):
+    """Through the pipeline: flight_modes (strip) labels the phugoid and the lateral modes (the
+    flexible wing's short period couples with its bending: overdamped) and reports every member's
+    tip deflection; flight_response with a rudder doublet by name (0.3 s) has the lateral body
+    outputs of a full-span model and nodal histories of every member."""
+    from mbs_wing.pipeline import run_case
+    raw = conventional_aircraft()
+    raw["analyses"]["doublet"] = {"type": "flight_response", "condition": "cruise", "t_end": 0.3, "step_size": 0.01,
+                                  "controls": {"rudder": {"shape": "doublet", "amplitude_deg": 2.0, "duration": 0.2}}}
+    results, _ = run_case(validate_case(raw), out_dir=tmp_path, figures=False)
+    modes = results["modes"]["strip"]["modes"]["cruise"]
+    assert all(modes[k] is not None for k in ("phugoid", "roll", "spiral", "dutch_roll"))
+    point = results["modes"]["strip"]["flight_conditions"][0]
+    assert set(point["trim"]["tip_deflections"]) == {"wing", "fuselage", "tail", "fin"}
+    assert point["trim"]["tip_deflection"] == point["trim"]["tip_deflections"]["wing"]
+    response = results["doublet"]["strip"]
+    assert {"body_velocity_y", "body_roll_rate", "body_yaw_rate"} <= set(response["nonlinear"])
+    assert np.abs(response["nonlinear"]["body_yaw_rate"]).max() > 0
+    assert response["trim"]["controls_deg"]["rudder"] == 0.0
+    npz = np.load(tmp_path / "conventional_aircraft_doublet.npz")
+    assert set(npz["strip_node_member"]) == {"wing", "fuselage", "tail", "fin"}
+    assert npz["strip_node_displacement_G"].shape[1] == 11 + 6 + 7 + 4
+
+
+def test_trim_again_after_enable_unsteady():
+    """A FreeFlight trimmed, with its time-domain aerodynamic states enabled (Theodorsen-fitted
+    lags, 76 ODE1 states) and trimmed again (a flight response re-trims from the solution): the
+    same trim (Exudyn's static solver diverged on the ODE1 equations before), and the states at
+    their steady values afterwards (their rates zero). Measured: alpha 1e-13 relative, rates
+    1e-18 of |x| |A|; tolerances 1e-9 and 1e-12."""
+    raw = conventional_aircraft()
+    for strip in [raw["aero"]["strip"]] + [t["strip"] for t in raw["aero"]["surfaces"].values()]:
+        strip.update(unsteady="fit", n_lags=4)
+    case = validate_case(raw)
+    flight = case.flight_spec()
+    ff = case.free_flight(flight.conditions[0])
+    first = ff.trim(flight.trim)
+    ff.coupling.enable_unsteady()
+    assert ff.coupling.ss.n_states == 76
+    again = ff.trim(flight.trim)
+    assert again.alpha == pytest.approx(first.alpha, rel=1e-9)
+    assert again.controls["elevator"] == pytest.approx(first.controls["elevator"], rel=1e-9)
+    x = ff.coupling.aero_states()
+    assert np.abs(x).max() > 0
+    assert np.abs(ff.coupling.aero_state_rates()).max() < 1e-12 * np.abs(x).max() * np.abs(ff.coupling.ss.A).max()
+
+
 def _error(raw):
     with pytest.raises(InputError) as info:
         validate_case(raw)

@@ -83,6 +83,8 @@ def flight_point(case, condition, settings, stiffness_factor=None, kind="strip",
     reference_length = ff.coupling.reference_length
     modes, phugoid, short = ff.flight_modes(system, reference_length=reference_length,
                                             max_frequency=settings["max_frequency"])
+    # the [aero] member's: its tip deflection and span (the reference span of the shares and the
+    # mode shapes; the coupling's reference length is its mean chord)
     member = ff.coupling.member
     span = ff.model.members[member].axis.s[-1] * (2.0 if ff.symmetric else 1.0)
     V, rho = flight.flow(condition)
@@ -101,7 +103,8 @@ def flight_point(case, condition, settings, stiffness_factor=None, kind="strip",
             "trim": {**trim_summary(trim),
                      "residual": trim.residual.tolist(), "iterations": trim.iterations, "weight": trim.weight,
                      "tip_deflection": trim.tip_deflection[member],
-                     "tip_deflection_fraction": trim.tip_deflection[member] / span},
+                     "tip_deflection_fraction": trim.tip_deflection[member] / span,
+                     "tip_deflections": dict(trim.tip_deflection)},
             "phugoid": _pair(phugoid), "short_period": _pair(short),
             "modes": {"phugoid": _pair(phugoid), "short_period": _pair(short),
                       **{k: _pair(m) for k, m in ff.lateral_modes.items()}},

@@ -21,7 +21,10 @@ from .gust_response import (GUST, TURBULENCE_TYPES, check_gust, gust_field, peak
 WING_OUTPUTS = ("tip_deflection", "tip_twist", "root_bending_moment", "root_torque", "root_shear")
 BODY_OUTPUTS = ("body_velocity_x", "body_velocity_z", "body_plunge", "body_pitch", "body_pitch_rate")
 OUTPUTS = WING_OUTPUTS + BODY_OUTPUTS
-UNITS = {"tip_deflection": "m", "tip_twist": "rad", "root_bending_moment": "N m", "root_torque": "N m",
+#: a full-span model's lateral-directional body outputs besides (physics.response.aircraft_outputs)
+LATERAL_OUTPUTS = ("body_velocity_y", "body_roll_rate", "body_yaw_rate")
+ALL_OUTPUTS = OUTPUTS + LATERAL_OUTPUTS
+UNITS = {"body_velocity_y": "m/s", "body_roll_rate": "rad/s", "body_yaw_rate": "rad/s", "tip_deflection": "m", "tip_twist": "rad", "root_bending_moment": "N m", "root_torque": "N m",
          "root_shear": "N", "body_velocity_x": "m/s", "body_velocity_z": "m/s", "body_plunge": "m",
          "body_pitch": "rad", "body_pitch_rate": "rad/s"}
 
@@ -121,9 +124,13 @@ def _one_run(case, kind, settings, task, initial=None, amplitude=None, H=None, r
                         relative_tolerance=settings["relative_tolerance"], progress=task.update,
                         record_coordinates=record)
     if record:
-        h = ff.coupling.handle
-        r.node_indices = np.array([ff.model.node_coordinate_indices(n) for n in h.nodes])
-        r.node_reference = ff.model.node_positions(ff.coupling.member, exu.ConfigurationType.Reference)
+        # every member's nodes (wing, tail, fin, fuselage ...), in the case's member order
+        nodes = [n for h in ff.model.members.values() for n in h.nodes]
+        r.node_indices = np.array([ff.model.node_coordinate_indices(n) for n in nodes])
+        r.node_reference = np.vstack([ff.model.node_positions(m, exu.ConfigurationType.Reference)
+                                      for m in ff.model.members])
+        r.node_member = np.array([m for m, h in ff.model.members.items() for _ in h.nodes])
+        r.main_member = ff.coupling.member
     return r, described
 
 
@@ -138,7 +145,8 @@ def run(case, name, settings, progress=QUIET):
     tuned (1-cos with tuned_gradient_lengths)}. Outputs: the wing's tip deflection (m, relative
     to the body) and twist (rad), root bending moment and torque (N m), root shear (N), and the
     body node's velocity x / z (m/s, G: x aft, z up), plunge (m), pitch (rad, nose up) and pitch
-    rate (rad/s)."""
+    rate (rad/s); a full-span model adds the body's side velocity (m/s, along y_G), roll rate and
+    yaw rate (rad/s, about x_G and z_G)."""
     result, figures, arrays = {}, [], {}
     n_steps = int(round(settings["t_end"] / settings["step_size"]))
     gust = settings["gust"]
@@ -148,41 +156,44 @@ def run(case, name, settings, progress=QUIET):
         initial = trims.get("strip") if kind == "vlm" else None
         r, described = _one_run(case, kind, settings, task, initial=initial, record=True)
         trims[kind] = r.trim.values()
+        outputs = [k for k in ALL_OUTPUTS if k in r.linear]     # the lateral ones of a full-span model
         q = r.coordinates[:, r.node_indices]
         arrays[f"{kind}_t"] = r.t_nonlinear
         arrays[f"{kind}_node_displacement_G"] = q[:, :, :3]
         arrays[f"{kind}_node_angle_change"] = q[:, :, 3:]
-        pk = {"nonlinear": peaks(r.nonlinear, r.static, r.t_nonlinear, OUTPUTS),
-              "linear": peaks(r.linear, r.static, r.t_linear, OUTPUTS)}
+        arrays[f"{kind}_node_member"] = r.node_member       # the member of each node
+        pk = {"nonlinear": peaks(r.nonlinear, r.static, r.t_nonlinear, outputs),
+              "linear": peaks(r.linear, r.static, r.t_linear, outputs)}
         pk["relative_difference"] = {k: pk["nonlinear"][k]["max_abs_change"] / pk["linear"][k]["max_abs_change"] - 1.0
-                                     if pk["linear"][k]["max_abs_change"] > 0 else None for k in OUTPUTS}
+                                     if pk["linear"][k]["max_abs_change"] > 0 else None for k in outputs}
         trim = {"alpha_deg": float(np.rad2deg(r.trim.alpha)), "thrust_N": float(r.trim.thrust),
                 "controls_deg": {k: float(np.rad2deg(v)) for k, v in r.trim.controls.items()}}
         if "flap" in r.trim.controls:
             trim["flap_deg"] = trim["controls_deg"]["flap"]
         entry = {"trim": trim,
-                 "nonlinear": {"t": r.t_nonlinear.tolist(), **{k: r.nonlinear[k].tolist() for k in OUTPUTS}},
-                 "linear": {"t": r.t_linear.tolist(), **{k: r.linear[k].tolist() for k in OUTPUTS}},
+                 "nonlinear": {"t": r.t_nonlinear.tolist(), **{k: r.nonlinear[k].tolist() for k in outputs}},
+                 "linear": {"t": r.t_linear.tolist(), **{k: r.linear[k].tolist() for k in outputs}},
                  "static": r.static, "peaks": pk,
                  "wall_time_per_simulated_second": {"nonlinear": r.wall_time_nonlinear / settings["t_end"],
                                                     "linear": r.wall_time_linear / settings["t_end"]},
                  "aero_states": r.aero_states,
                  "inputs": {"gust": described, "controls": _control_tables(settings), "thrust": settings["thrust"]}}
         if gust is not None and gust["type"] in TURBULENCE_TYPES:
-            entry["rms"] = {"nonlinear": rms(r.nonlinear, r.static, OUTPUTS), "linear": rms(r.linear, r.static, OUTPUTS)}
+            entry["rms"] = {"nonlinear": rms(r.nonlinear, r.static, outputs), "linear": rms(r.linear, r.static, outputs)}
         title = f"{case.name}: {settings['condition']}, {_describe_inputs(settings)} ({kind})"
-        for k in OUTPUTS:
+        for k in outputs:
             figures.append(FigureData(f"{case.name}_{name}_{kind}_{k}.png", "time_histories", dict(
                 t=r.t_nonlinear, series={"nonlinear": r.nonlinear[k],
                                          "linear": np.interp(r.t_nonlinear, r.t_linear, r.linear[k])},
                 ylabel=f"{k.replace('_', ' ')} [{UNITS[k]}]", title=title)))
-        figures.append(snapshot_figure(f"{case.name}_{name}_{kind}_snapshots.png", r.node_reference, q[:, :, :3],
-                                       r.t_nonlinear, r.nonlinear["tip_deflection"], title))
+        wing = r.node_member == r.main_member      # the snapshots of the [aero] member
+        figures.append(snapshot_figure(f"{case.name}_{name}_{kind}_snapshots.png", r.node_reference[wing],
+                                       q[:, wing, :3], r.t_nonlinear, r.nonlinear["tip_deflection"], title))
         if gust is not None and gust["type"] not in TURBULENCE_TYPES and gust["tuned_gradient_lengths"]:
             entry["tuned"], figure = tuned_family(
                 case, name, kind, gust, progress, n_steps,
                 lambda task, U, H: _one_run(case, kind, settings, task, initial=trims[kind], amplitude=U, H=H)[0],
-                OUTPUTS)
+                outputs)
             figures.append(figure)
         result[kind] = entry
     return AnalysisOutput(result, figures, arrays=arrays)
@@ -246,12 +257,12 @@ def check(case, name, settings):
 
 
 #: the declared results (base.AnalysisType.outputs)
-_HISTORIES = {"t": LIST, **{k: LIST for k in OUTPUTS}}
-_PEAKS = {k: {"max_abs_change": VALUE, "change_at_peak": VALUE, "time": VALUE} for k in OUTPUTS}
+_HISTORIES = {"t": LIST, **{k: LIST for k in ALL_OUTPUTS}}
+_PEAKS = {k: {"max_abs_change": VALUE, "change_at_peak": VALUE, "time": VALUE} for k in ALL_OUTPUTS}
 RESULTS = {MODEL: {"trim": {"alpha_deg": VALUE, "thrust_N": VALUE, "flap_deg": VALUE, "controls_deg": {ANY_KEY: VALUE}},
-                   "nonlinear": _HISTORIES, "linear": _HISTORIES, "static": {k: VALUE for k in OUTPUTS},
-                   "peaks": {"nonlinear": _PEAKS, "linear": _PEAKS, "relative_difference": {k: VALUE for k in OUTPUTS}},
-                   "rms": {"nonlinear": {k: VALUE for k in OUTPUTS}, "linear": {k: VALUE for k in OUTPUTS}},
+                   "nonlinear": _HISTORIES, "linear": _HISTORIES, "static": {k: VALUE for k in ALL_OUTPUTS},
+                   "peaks": {"nonlinear": _PEAKS, "linear": _PEAKS, "relative_difference": {k: VALUE for k in ALL_OUTPUTS}},
+                   "rms": {"nonlinear": {k: VALUE for k in ALL_OUTPUTS}, "linear": {k: VALUE for k in ALL_OUTPUTS}},
                    "wall_time_per_simulated_second": {"nonlinear": VALUE, "linear": VALUE},
                    "aero_states": OPEN, "inputs": OPEN, "tuned": OPEN}}
 

@@ -446,6 +446,35 @@ class AeroCoupling:
         from .lattice_tracking import track_lattice
         self.lattice_tracker = track_lattice(self)
 
+    @contextmanager
+    def held_aero_states(self):
+        """Context for a static solve with the time-domain states enabled (a trim after
+        enable_unsteady): their ODE1 equations become dx/dt = x, which Exudyn's static Newton
+        ('ODE1 equations untested') solves to x = 0 in one step; on dx/dt = A x + B u its
+        iterations diverge (the ODE1 residual and Jacobian it forms disagree in sign: with
+        dx/dt = -x every iteration doubled x). The steady loads of a static solve do not depend
+        on x. Afterwards the equations are restored and the states set to their steady values
+        x = -A^-1 B u of the solved state, where enable_unsteady starts them."""
+        if self.ode1_node is None:
+            yield
+            return
+        mbs = self.model.mbs
+        na = self.ss.n_states
+        mbs.SetObjectParameter(self.ode1_object, "systemMatrix", np.eye(na))
+        mbs.SetObjectParameter(self.ode1_object, "rhsUserFunction", lambda mbs_, t, item, x: [0.0] * na)
+        try:
+            yield
+        finally:
+            for name, value in self._ode1_matrix_parameters().items():
+                mbs.SetObjectParameter(self.ode1_object, name, value)
+            with self.aero_mode("steady"):
+                u0 = self.kinematics(self.frames(CFG.Initial))
+            x0 = -np.linalg.solve(self.ss.A, self.ss.B @ u0)
+            sd = mbs.systemData
+            for configuration in (CFG.Initial, CFG.Current):
+                sd.SetODE1Coordinates(x0, configuration)
+            self.invalidate_caches()
+
     def _ode1_matrix_parameters(self):
         """ObjectGenericODE1 parameters carrying A of the current flow: dx/dt = A x + B u."""
         if self.ss.n_states > PYTHON_STATE_MATRIX_ABOVE:

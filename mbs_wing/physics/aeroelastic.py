@@ -93,7 +93,7 @@ def static_aeroelastic(coupling, settings: StaticSettings = None, flow=None):
     jacobian = aero_jacobian_function(coupling)
     coupling.model.mbs.SetSystemJacobianUserFunction(jacobian)
     try:
-        with coupling.aero_mode("steady"):
+        with coupling.held_aero_states(), coupling.aero_mode("steady"):
             return _follow_geometry(coupling, settings, _solve_with_restart(coupling, settings),
                                     jacobian.strip_jacobians)
     except LatticeFoldError:

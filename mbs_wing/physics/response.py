@@ -428,7 +428,8 @@ def aircraft_outputs(ff):
     node's motion in the model frame G (x_G aft, along the onset flow at zero incidence; z_G up):
     body_velocity_x, body_velocity_z (m/s), body_plunge (m, displacement along z_G), body_pitch
     (rad, rotation of the body frame about y_G from trim: with the nose towards -x_G positive is
-    nose-up) and body_pitch_rate (rad/s)."""
+    nose-up) and body_pitch_rate (rad/s); a full-span model (not symmetric_half) adds
+    body_velocity_y (m/s), body_roll_rate and body_yaw_rate (rad/s, about x_G and z_G)."""
     import exudyn as exu
     OVT, CFG = exu.OutputVariableType, exu.ConfigurationType
     cp = ff.coupling
@@ -459,7 +460,11 @@ def aircraft_outputs(ff):
         R = body_frame(model) @ C_body_ref.T
         return float(np.arctan2(R[0, 2] - R[2, 0], R[0, 0] + R[2, 2]))
 
-    return {"tip_deflection": tip_deflection, "tip_twist": tip_twist,
+    lateral = {} if ff.symmetric else {
+        "body_velocity_y": lambda model: float(model.mbs.GetNodeOutput(body, OVT.Velocity)[1]),
+        "body_roll_rate": lambda model: float(model.mbs.GetNodeOutput(body, OVT.AngularVelocity)[0]),
+        "body_yaw_rate": lambda model: float(model.mbs.GetNodeOutput(body, OVT.AngularVelocity)[2])}
+    return {**lateral, "tip_deflection": tip_deflection, "tip_twist": tip_twist,
             "root_bending_moment": wing["root_bending_moment"], "root_torque": wing["root_torque"],
             "root_shear": wing["root_shear"],
             "body_velocity_x": lambda model: float(model.mbs.GetNodeOutput(body, OVT.Velocity)[0]),

@@ -221,6 +221,19 @@ def test_flight_modes_and_flight_response_analyses_of_the_aircraft(tmp_path):
     assert npz["strip_node_displacement_G"].shape[1] == 11 + 6 + 7 + 4
 
 
+def test_trim_speed_sweep_of_the_aircraft(tmp_path):
+    """trim_speed_sweep runs on the aircraft: the elevator (its trim variable) is the pitch control
+    of its table; level flight needs less incidence as speed grows."""
+    from mbs_wing.pipeline import run_case
+    raw = conventional_aircraft()
+    raw["analyses"] = {"sweep": {"type": "trim_speed_sweep", "speed_range": [20.0, 24.0, 2.0], "condition": "cruise",
+                                 "n_modes": 4}}
+    results, _ = run_case(validate_case(raw), out_dir=tmp_path, figures=False)
+    entry = results["sweep"]["strip"]
+    assert entry["trim_elevon_deg"] == entry["trim_controls_deg"]["elevator"] and not entry["failed"]
+    assert np.all(np.diff(entry["trim_alpha_deg"]) < 0)
+
+
 def test_trim_again_after_enable_unsteady():
     """A FreeFlight trimmed, with its time-domain aerodynamic states enabled (Theodorsen-fitted
     lags, 76 ODE1 states) and trimmed again (a flight response re-trims from the solution): the

@@ -232,7 +232,8 @@ def compare(entry, ref, tracked):
 
 
 def run(case, name, settings, progress=QUIET):
-    """Result per model: speeds, trim_alpha_deg (body), trim_aoa_deg (root strip), trim_elevon_deg,
+    """Result per model: speeds, trim_alpha_deg (body), trim_aoa_deg (root strip), trim_elevon_deg
+    (the pitch control: the flap, else the control surface trimmed; none without either),
     trim_thrust_N (per propulsor), tip_deflection, eigenvalues (per speed, [real, imag] of the
     tracked modes, rad/s; null where a branch has no match), rigid_share (per speed and mode),
     phugoid, short_period (per speed), failed ({speed, error}), flutter (first crossing: speed,
@@ -289,8 +290,11 @@ def run(case, name, settings, progress=QUIET):
                  "tracking_mac": [[None if np.isnan(m) else float(m) for m in row] for row in macs],
                  "phugoid": col(lambda p: p["phugoid"]), "short_period": col(lambda p: p["short_period"]),
                  "failed": [{"speed": float(V), "error": p["error"]} for V, p in zip(speeds, points) if "error" in p]}
-        if "flap" in entry["trim_controls_deg"]:
-            entry["trim_elevon_deg"] = entry["trim_controls_deg"]["flap"]
+        # the pitch control of the trim: the single flap, else the control surface trimmed (e.g. an elevator)
+        trimmed = [n for n in case.flight_spec().trim.variables if n in entry["trim_controls_deg"]]
+        pitch_control = "flap" if "flap" in entry["trim_controls_deg"] else (trimmed[0] if trimmed else None)
+        if pitch_control is not None:
+            entry["trim_elevon_deg"] = entry["trim_controls_deg"][pitch_control]
         cross = crossings(speeds, tracked)
         entry["flutter"] = None
         if cross:
@@ -312,7 +316,8 @@ def run(case, name, settings, progress=QUIET):
         result[kind] = entry
         label = ref.get("label", "reference") if ref else None
         figures.append(FigureData(f"{case.name}_{name}_{kind}_trim.png", "trim_speed_sweep", dict(
-            speeds=speeds, aoa_deg=entry["trim_aoa_deg"], elevon_deg=entry["trim_elevon_deg"],
+            speeds=speeds, aoa_deg=entry["trim_aoa_deg"],
+            elevon_deg=entry.get("trim_elevon_deg", [0.0] * len(speeds)),
             thrust_N=entry["trim_thrust_N"], reference=ref, reference_label=label,
             title=f"{case.name}: trim over airspeed ({kind})")))
         figures.append(FigureData(f"{case.name}_{name}_{kind}_modes.png", "tracked_modes_speed", dict(

@@ -71,7 +71,9 @@ def conventional_aircraft(downwash=0.3, fin=True):
                       "fin": {"member": "fin", "chord": 0.6, "reference_axis_chord": 0.25,
                               "strip": _strip(flap_effectiveness=0.5, flap_cm=-0.1)}}},
          "controls": {"elevator": {"member": "tail", "s_range": [0.0, 3.0], "kind": "elevator"},
-                      "rudder": {"member": "fin", "s_range": [0.0, 1.0], "kind": "rudder"}},
+                      # the fin's z_S is -y_G (span up, chord aft): gearing -1 gives the rudder sign of
+                      # docs/conventions.md (positive trailing edge left)
+                      "rudder": {"member": "fin", "s_range": [0.0, 1.0], "kind": "rudder", "gearing": -1.0}},
          "flight": {"conditions": [{"name": "cruise", "speed": SPEED, "density": 1.225}],
                     "gravity": GRAVITY,
                     "propulsors": [{"member": "fuselage", "s": 0.0, "direction_S": [-1.0, 0.0, 0.0]}],
@@ -197,6 +199,16 @@ def test_nonlinear_rudder_doublet_excites_the_dutch_roll_at_its_linear_frequency
     _check_dutch_roll(*_rudder_doublet(nonlinear=True))
 
 
+def test_drag_point_on_the_tail_plane_adds_its_drag_to_the_trim_thrust(stiffened):
+    """A drag point (0.1 m^2, cd 1) at the tail plane's middle node: the rigid-limit trim thrust
+    grows by about 1/2 rho V^2 S cd = 24.5 N (the closed form; the re-trimmed elevator and alpha
+    change the strips' drag a little). Measured 0.02 %; tolerance 0.2 %."""
+    raw = conventional_aircraft()
+    raw["flight"]["drag_points"] = [{"member": "tail", "s": 1.5, "area": 0.1, "cd": 1.0}]
+    _, trim = _trimmed(raw)
+    assert trim.thrust - stiffened["trim"].thrust == pytest.approx(0.5 * 1.225 * SPEED ** 2 * 0.1, rel=2e-3)
+
+
 def test_flight_modes_and_flight_response_analyses_of_the_aircraft(tmp_path):
     """Through the pipeline: flight_modes (strip) labels the phugoid and the lateral modes (the
     flexible wing's short period couples with its bending: overdamped) and reports every member's
@@ -276,6 +288,13 @@ def test_a_control_surface_on_a_member_without_aerodynamics_is_refused():
     raw["controls"]["rudder"]["member"] = "fuselage"
     error = _error(raw)
     assert error.field == "controls.rudder.member" and "not a lifting member" in str(error)
+
+
+def test_a_drag_point_on_a_member_without_aerodynamics_is_refused():
+    raw = conventional_aircraft()
+    raw["flight"]["drag_points"] = [{"member": "fuselage", "s": 0.0, "area": 0.1, "cd": 1.0}]
+    error = _error(raw)
+    assert error.field == "flight.drag_points[0].member" and "lifting member" in str(error)
 
 
 def test_a_fin_on_the_symmetry_plane_of_a_half_model_is_refused():

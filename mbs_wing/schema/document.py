@@ -158,10 +158,12 @@ def _check_references(data):
             for i, item in enumerate(flight[key]):
                 member(item["member"], f"flight.{key}[{i}].member")
         if aero:
+            # a drag point is carried by a strip: a lifting member's
+            lifting_members = [aero["member"], *(t["member"] for t in (aero.get("surfaces") or {}).values())]
             for i, d in enumerate(flight["drag_points"]):
-                if d["member"] != aero["member"]:
-                    raise InputError(f"flight.drag_points[{i}].member", f"must be the aerodynamic member "
-                                     f"{aero['member']!r} (aero.member), got {d['member']!r}")
+                if d["member"] not in lifting_members:
+                    raise InputError(f"flight.drag_points[{i}].member", f"must be a lifting member (aero.member or "
+                                     f"an aero.surfaces member: {', '.join(lifting_members)}), got {d['member']!r}")
         names = [p["name"] for p in data["point_masses"]]
         for i, c in enumerate(flight["conditions"]):
             for pname in (c["point_masses"] or {}):

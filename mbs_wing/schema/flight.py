@@ -20,7 +20,8 @@ PROPULSOR = Table("Propulsor: thrust (a trim variable, equal for all) following 
 
 DRAG_POINT = Table("Parasite drag of a body outside the aerodynamic strips (pod, fuselage): 1/2 rho |v|^2 "
                    "area cd along the local relative air velocity.", (
-    Field("member", "string", REQUIRED, description="member carrying it (the [aero] member)"),
+    Field("member", "string", REQUIRED, description="lifting member carrying it (the [aero] member or an "
+          "[aero.surfaces] member)"),
     Field("s", "number", REQUIRED, "m", "arc length of the node carrying it", ge=0),
     Field("offset_S", "vector3", [0.0, 0.0, 0.0], "m", "position from the reference axis", frame="S"),
     Field("area", "number", REQUIRED, "m^2", "reference area of cd", ge=0),

@@ -31,7 +31,7 @@ def _strip(**extra):
     return {"unsteady": "quasi_steady", "added_mass": False, "cd0": 0.01, **extra}
 
 
-def conventional_aircraft(downwash=0.3, fin=True):
+def conventional_aircraft(downwash=0.3, fin=True, dihedral=DIHEDRAL):
     """Raw case tables of the aircraft (numbers of a small UAV, chosen here): wing 10 m span, 1 m
     chord, 5 deg dihedral, 20 kg, its mid-span node the free body (20 kg, centre of mass 0.6 m ahead
     of the wing's quarter chord); a rigid fuselage (10 kg) from 1 m ahead to 4 m aft, attached to
@@ -39,7 +39,7 @@ def conventional_aircraft(downwash=0.3, fin=True):
     d(epsilon)/d(alpha) = `downwash` and an elevator over its span; a rigid fin (1 m x 0.6 m) on
     the fuselage's tail node with a rudder. Every reference axis at the quarter chord; a propeller
     at the nose. Level flight at 20 m/s, sea level."""
-    c, s = np.cos(DIHEDRAL), np.sin(DIHEDRAL)
+    c, s = np.cos(dihedral), np.sin(dihedral)
     d = {"case": {"name": "conventional_aircraft"},
          "sections": {"wing": _section(2.0, 2e4, 4e4, 2e6, 0.05), "fuselage": _section(2.0, 1e5, 1e5, 1e5, 0.01),
                       "tail": _section(0.5, 1e4, 1e4, 1e5, 0.005)},
@@ -81,6 +81,24 @@ def conventional_aircraft(downwash=0.3, fin=True):
          "analyses": {"modes": {"type": "flight_modes", "models": ["strip"], "max_frequency": 50.0}}}
     if not fin:
         del d["members"]["fin"], d["aero"]["surfaces"]["fin"], d["controls"]["rudder"]
+    return d
+
+
+def half_aircraft():
+    """The right half of conventional_aircraft(fin=False, dihedral=0) as a symmetric half model
+    (its body node frame must be a pure yaw of G: no dihedral kink there): the right wing from the
+    plane, half the fuselage's mass per length, half the body, the right half of the tail plane
+    attached to the body on the plane, the propeller on the plane (share 0.5)."""
+    d = conventional_aircraft(fin=False, dihedral=0.0)
+    d["members"]["wing"].update(start_G=[0.0, 0.0, 0.0], segments=[d["members"]["wing"]["segments"][1]])
+    d["sections"]["fuselage"]["mass_per_length"] /= 2
+    d["members"]["tail"].update(start_G=[4.0, 0.0, 0.0], segments=[dict(d["members"]["tail"]["segments"][0],
+                                                                        length=1.5, elements=3)])
+    d["root"].update(s=0.0, mass=10.0, inertia_G=[[2.0, 0.0, 0.0], [0.0, 3.0, 0.0], [0.0, 0.0, 4.0]],
+                     symmetric_half=True)
+    d["controls"]["elevator"]["s_range"] = [0.0, 1.5]
+    # at the fuselage's node on the wing (the same line of action as at the nose)
+    d["flight"]["propulsors"] = [{"member": "fuselage", "s": 1.0, "direction_S": [-1.0, 0.0, 0.0], "share": 0.5}]
     return d
 
 
@@ -141,6 +159,25 @@ def test_rigid_limit_flight_modes_within_1_percent(independent, stiffened, mode)
     got, expected = stiffened["modes"][mode], independent["modes"][mode]
     assert got is not None, mode
     assert abs(got - expected) / abs(expected) < 0.01
+
+
+def test_half_model_with_a_tail_plane_equals_the_full_span_aircraft():
+    """The half model of the aircraft without fin and dihedral (wing and tail-plane halves, root.symmetric_half)
+    against the same aircraft modelled full span: trim (alpha, elevator, thrust per propeller) and
+    the longitudinal modes (phugoid, short period) of the stiffened aircraft. Measured: trim 1e-14
+    (tolerance 1e-9); phugoid 2e-6, short period 3.8e-4 relative (tolerance 1e-3): a residual
+    larger than the linearisation's finite differences should leave, not yet explained."""
+    results = []
+    for raw in (conventional_aircraft(fin=False, dihedral=0.0), half_aircraft()):
+        ff, trim = _trimmed(raw)
+        _, phugoid, short = ff.flight_modes(ff.linearise(trim.state), max_frequency=50.0)
+        results.append((trim, phugoid.eigenvalue, short.eigenvalue))
+    (full, *full_modes), (half, *half_modes) = results
+    for key in ("alpha", "thrust"):
+        assert getattr(half, key) == pytest.approx(getattr(full, key), rel=1e-9)
+    assert half.controls["elevator"] == pytest.approx(full.controls["elevator"], rel=1e-9)
+    for a, b in zip(half_modes, full_modes):
+        assert abs(a - b) < 1e-3 * abs(b)
 
 
 def test_vlm_trim_and_flight_modes_of_all_surfaces_in_one_lattice():
@@ -209,6 +246,7 @@ def test_drag_point_on_the_tail_plane_adds_its_drag_to_the_trim_thrust(stiffened
     assert trim.thrust - stiffened["trim"].thrust == pytest.approx(0.5 * 1.225 * SPEED ** 2 * 0.1, rel=2e-3)
 
 
+@pytest.mark.slow
 def test_flight_modes_and_flight_response_analyses_of_the_aircraft(tmp_path):
     """Through the pipeline: flight_modes (strip) labels the phugoid and the lateral modes (the
     flexible wing's short period couples with its bending: overdamped) and reports every member's

@@ -307,6 +307,37 @@ def test_trim_again_after_enable_unsteady():
     assert np.abs(ff.coupling.aero_state_rates()).max() < 1e-12 * np.abs(x).max() * np.abs(ff.coupling.ss.A).max()
 
 
+def test_vlm_rigid_limit_trim_equals_the_aero_steady_lattice():
+    """The VLM variant in the rigid limit (no profile drag, the thrust line through the centre of
+    mass) against the aero package's steady lattice of the same surfaces built here from the case's
+    numbers (independent_strip_aircraft.member_axis stations, 4 chordwise panels, the elevator a
+    lattice control surface aft of 75 % chord) trimmed by independent_rigid_aircraft.
+    trim_level_flight (lift = weight, zero pitching moment about the centre of mass). Measured:
+    alpha 2.5e-4, elevator 3.8e-4 relative (the thrust's component normal to the flight path, left out
+    by the independent trim, and the stiffened wing's bending); tolerance 2e-3."""
+    from aero.lattice import ControlSurface, build_lattice_from_sections
+    from independent_rigid_aircraft import trim_level_flight
+    from independent_strip_aircraft import member_axis
+    raw = conventional_aircraft(downwash=0.0)
+    for strip in [raw["aero"]["strip"]] + [t["strip"] for t in raw["aero"]["surfaces"].values()]:
+        strip["cd0"] = 0.0
+    ac = StripAircraft(raw)
+    # the fuselage's y_S is +z_G: the propeller's offset puts the thrust line at the centre of mass
+    raw["flight"]["propulsors"][0]["offset_S"] = [0.0, float(ac.r_cm[2]), 0.0]
+    ff, trim = _trimmed(raw, kind="vlm")
+    surfaces = [(raw["aero"]["member"], raw["aero"]["chord"])] + [(t["member"], t["chord"])
+                                                                   for t in raw["aero"]["surfaces"].values()]
+    stations = [member_axis(raw["members"][m]) for m, _ in surfaces]
+    lattice = build_lattice_from_sections(
+        [n for n, _ in stations], [-C[:, :, 1] for _, C in stations], [C[:, :, 2] for _, C in stations],
+        [np.full(len(n), c) for (n, _), (_, c) in zip(stations, surfaces)], [np.full(len(n), 0.25) for n, _ in stations],
+        4, tip_inset=0.25, name=[m for m, _ in surfaces],
+        control_surfaces=[ControlSurface("elevator", 0.75, (0, 6), surface=1)])
+    alpha, elevator, _ = trim_level_flight(lattice, ac.r_cm, ac.mass, SPEED, 1.225, "elevator", g=GRAVITY)
+    assert trim.alpha == pytest.approx(alpha, rel=2e-3)
+    assert trim.controls["elevator"] == pytest.approx(elevator, rel=2e-3)
+
+
 def _error(raw):
     with pytest.raises(InputError) as info:
         validate_case(raw)

@@ -31,7 +31,7 @@ def _strip(**extra):
     return {"unsteady": "quasi_steady", "added_mass": False, "cd0": 0.01, **extra}
 
 
-def conventional_aircraft(downwash=0.3, fin=True, dihedral=DIHEDRAL):
+def conventional_aircraft(downwash=0.3, fin=True, dihedral=DIHEDRAL, rigid_tail=True):
     """Raw case tables of the aircraft (numbers of a small UAV, chosen here): wing 10 m span, 1 m
     chord, 5 deg dihedral, 20 kg, its mid-span node the free body (20 kg, centre of mass 0.6 m ahead
     of the wing's quarter chord); a rigid fuselage (10 kg) from 1 m ahead to 4 m aft, attached to
@@ -56,11 +56,11 @@ def conventional_aircraft(downwash=0.3, fin=True, dihedral=DIHEDRAL):
              "tail": {"start_G": [4.0, -1.5, 0.0], "chord_direction_G": [1.0, 0.0, 0.0],
                       "segments": [{"type": "straight", "length": 3.0, "direction_G": [0.0, 1.0, 0.0],
                                     "elements": 6, "section": "tail"}],
-                      "attach": {"to": "body"}, "rigid": True},
+                      "attach": {"to": "body"}, "rigid": rigid_tail},
              "fin": {"start_G": [4.0, 0.0, 0.0], "chord_direction_G": [1.0, 0.0, 0.0],
                      "segments": [{"type": "straight", "length": 1.0, "direction_G": [0.0, 0.0, 1.0],
                                    "elements": 3, "section": "tail"}],
-                     "attach": {"to": "fuselage", "s": 5.0}, "rigid": True}},
+                     "attach": {"to": "fuselage", "s": 5.0}, "rigid": rigid_tail}},
          "root": {"type": "free_body", "member": "wing", "s": 5.0, "mass": 20.0, "cg_G": [-0.6, 0.0, 0.0],
                   "inertia_G": [[4.0, 0.0, 0.0], [0.0, 6.0, 0.0], [0.0, 0.0, 8.0]]},
          "aero": {"member": "wing", "chord": 1.0, "reference_axis_chord": 0.25, "density": 1.225, "strip": _strip(),
@@ -234,6 +234,46 @@ def test_nonlinear_rudder_doublet_excites_the_dutch_roll_at_its_linear_frequency
     """The same doublet integrated nonlinearly (Exudyn, 8 s at 0.01 s: about 4 min under load).
     Measured: frequency 0.4 %, decay rate 0.2 %; tolerance 2 %."""
     _check_dutch_roll(*_rudder_doublet(nonlinear=True))
+
+
+@pytest.fixture(scope="module")
+def flexible_tail():
+    """The stiffened aircraft with the tail plane and fin as flexible members (attached; their
+    sections x 1e4 like the wing's) instead of `rigid`: its eigenvalues and labelled modes."""
+    ff, trim = _trimmed(conventional_aircraft(rigid_tail=False))
+    system = ff.linearise(trim.state)
+    _, phugoid, short = ff.flight_modes(system, max_frequency=50.0)
+    return system.eigen(vectors=False)[0], {"phugoid": phugoid, "short_period": short, **ff.lateral_modes}
+
+
+@pytest.mark.parametrize("mode", ["phugoid", "short_period", "roll", "spiral", "dutch_roll"])
+def test_rigid_limit_with_flexible_tail_plane_and_fin_stiffened(independent, flexible_tail, mode):
+    """The five classical modes are eigenvalues of the aircraft with flexible (stiffened) tail
+    plane and fin within 1 % (the joints' turning under the loads acts on their attached root
+    nodes only). Measured: at most 0.2 % (the spiral). The nearest eigenvalue: see the label test."""
+    eigenvalues, _ = flexible_tail
+    expected = independent["modes"][mode]
+    assert np.min(np.abs(eigenvalues - expected)) / abs(expected) < 0.01
+
+
+NEUTRAL_MISS = ("with a flexible tail plane and fin the neutral lateral motions (side translation and heading) leave a "
+                "spurious oscillation at |lambda| = 1.02e-3 1/s (finite differences of the linearisation), just above "
+                "the 1e-3 neutral threshold of FreeFlight.flight_modes: it is labelled dutch_roll")
+
+
+@pytest.mark.xfail(strict=True, reason=NEUTRAL_MISS)
+def test_flexible_tail_dutch_roll_label(independent, flexible_tail):
+    _, modes = flexible_tail
+    expected = independent["modes"]["dutch_roll"]
+    assert abs(modes["dutch_roll"].eigenvalue - expected) / abs(expected) < 0.01
+
+
+def test_flexible_tail_labels_of_the_other_modes(independent, flexible_tail):
+    # regression beside the xfail above: phugoid, short period, roll and spiral are labelled right
+    _, modes = flexible_tail
+    for name in ("phugoid", "short_period", "roll", "spiral"):
+        expected = independent["modes"][name]
+        assert abs(modes[name].eigenvalue - expected) / abs(expected) < 0.01, name
 
 
 def test_drag_point_on_the_tail_plane_adds_its_drag_to_the_trim_thrust(stiffened):

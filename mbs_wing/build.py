@@ -883,6 +883,10 @@ class Case:
                     raise InputError(f"{table}.strip.compressibility", f"must be the [aero.strip] one "
                                      f"({aero.strip.compressibility!r}) in free flight: the Mach number is the "
                                      "aircraft's")
+                if strip.added_mass != aero.strip.added_mass:
+                    raise InputError(f"{table}.strip.added_mass", f"must be the [aero.strip] one "
+                                     f"({aero.strip.added_mass}) in free flight (the steady pitch damping of the "
+                                     "nonlinear loads is one model)")
             if len(surfaces) == 1:
                 with aero_input("strip"):
                     provider = make_operator(model, aero.member, "strip", chord, ref,

@@ -87,11 +87,12 @@ def conventional_aircraft(downwash=0.3, fin=True, dihedral=DIHEDRAL, rigid_tail=
 def half_aircraft():
     """The right half of conventional_aircraft(fin=False, dihedral=0) as a symmetric half model
     (its body node frame must be a pure yaw of G: no dihedral kink there): the right wing from the
-    plane, half the fuselage's mass per length, half the body, the right half of the tail plane
+    plane, half the fuselage's mass and section inertia per length, half the body, the right half of the tail plane
     attached to the body on the plane, the propeller on the plane (share 0.5)."""
     d = conventional_aircraft(fin=False, dihedral=0.0)
     d["members"]["wing"].update(start_G=[0.0, 0.0, 0.0], segments=[d["members"]["wing"]["segments"][1]])
-    d["sections"]["fuselage"]["mass_per_length"] /= 2
+    for key in ("mass_per_length", "inertia_x", "inertia_flat", "inertia_chord"):   # the fuselage on the plane
+        d["sections"]["fuselage"][key] /= 2
     d["members"]["tail"].update(start_G=[4.0, 0.0, 0.0], segments=[dict(d["members"]["tail"]["segments"][0],
                                                                         length=1.5, elements=3)])
     d["root"].update(s=0.0, mass=10.0, inertia_G=[[2.0, 0.0, 0.0], [0.0, 3.0, 0.0], [0.0, 0.0, 4.0]],
@@ -165,8 +166,8 @@ def test_half_model_with_a_tail_plane_equals_the_full_span_aircraft():
     """The half model of the aircraft without fin and dihedral (wing and tail-plane halves, root.symmetric_half)
     against the same aircraft modelled full span: trim (alpha, elevator, thrust per propeller) and
     the longitudinal modes (phugoid, short period) of the stiffened aircraft. Measured: trim 1e-14
-    (tolerance 1e-9); phugoid 2e-6, short period 3.8e-4 relative (tolerance 1e-3): a residual
-    larger than the linearisation's finite differences should leave, not yet explained."""
+    (tolerance 1e-9); phugoid 2e-7, short period 1e-10 relative (the linearisation's finite
+    differences; tolerance 1e-6)."""
     results = []
     for raw in (conventional_aircraft(fin=False, dihedral=0.0), half_aircraft()):
         ff, trim = _trimmed(raw)
@@ -177,7 +178,7 @@ def test_half_model_with_a_tail_plane_equals_the_full_span_aircraft():
         assert getattr(half, key) == pytest.approx(getattr(full, key), rel=1e-9)
     assert half.controls["elevator"] == pytest.approx(full.controls["elevator"], rel=1e-9)
     for a, b in zip(half_modes, full_modes):
-        assert abs(a - b) < 1e-3 * abs(b)
+        assert abs(a - b) < 1e-6 * abs(b)
 
 
 def test_vlm_trim_and_flight_modes_of_all_surfaces_in_one_lattice():

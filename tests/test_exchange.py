@@ -302,8 +302,7 @@ def test_rebuilt_free_flight_system_reproduces_the_coupled_eigenvalues(tmp_path)
     assert np.abs(A - data["A"]).max() <= 1e-12 * np.abs(data["A"]).max() and np.abs(E - data["E"]).max() <= 1e-12
     neutral = np.abs(lam) < 1e-3
     phugoid = np.isclose(lam, data["phugoid_eigenvalue"])
-    # the neutral translations (forward position, altitude): a double zero (the stiffness is
-    # exactly translation invariant), computed as two real roots or as a conjugate pair at
+    # the neutral translations (forward position, altitude): a double zero, computed as two real roots or as a conjugate pair at
     # round-off, of which the list (Im >= 0) holds one
     assert neutral.sum() in (1, 2) and phugoid.sum() == 1
     assert np.all(err[neutral] < 1e-5)

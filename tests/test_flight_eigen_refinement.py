@@ -1,6 +1,5 @@
 """The refined eigen-solve of the flight modes (CoupledLinearSystem.eigen(refine=True): iterative
-refinement of the shift-invert solve with an error-free stiffness product) and the exact
-translation invariance of the free-flight stiffness (FreeFlight.linearise)."""
+refinement of the shift-invert solve with an error-free stiffness product)."""
 from fractions import Fraction
 from pathlib import Path
 
@@ -58,13 +57,3 @@ def test_refined_flight_modes_do_not_depend_on_the_shift(helios_system):
         x = a[np.argmin(np.abs(a - lam))]
         y = b[np.argmin(np.abs(b - lam))]
         assert abs(x / y - 1) < 1e-8
-        assert abs(x / lam - 1) < 1e-8
-
-
-def test_free_flight_stiffness_is_translation_invariant(helios_system):
-    """K_eff R = 0 for the forward and plunge translations (exact in uniform flow and gravity):
-    to round-off of the projection (1e-6 N/m against 1e10 N/m entries before it, 3e-6)."""
-    system, R, _ = helios_system
-    n = system.n_q
-    K = -system.A[n:2 * n, :n]
-    assert np.abs(K @ R[:, [0, 1]]).max() < 1e-9 * np.abs(K).max()

@@ -243,7 +243,7 @@ def test_helios_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios
     models are built independently (one mirrored member, no symmetry constraint, against the
     half member with its plane constraints), so their agreement checks the mirroring and the
     linearisation's accuracy: the flight modes' eigen-solve is refined (extended-precision
-    stiffness residual) and the stiffness is exactly translation invariant; without either the
+    stiffness residual) and solved in exact rigid-body / elastic coordinates; without either the
     two differ by 2e-5 (round-off of the 1e10 N/m axial stiffness beside 0.1 1/s flight modes)."""
     assert _longitudinal_error(helios) < 1e-6
 

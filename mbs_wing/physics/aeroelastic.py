@@ -104,21 +104,6 @@ class CoupledLinearSystem:
         return lam, (Z[:, keep] if vectors else None)
 
 
-    def with_translation_invariance(self, R_t):
-        """The system with its stiffness block K_eff projected so that K_eff R_t = 0 exactly for the
-        rigid translations R_t (n, k) (free coordinates): in uniform flow with uniform gravity a
-        translated aircraft feels the same forces. The assembled tangent keeps that only to its
-        round-off (eps x the axial stiffness x the node distances), which alone moves a free
-        aircraft's phugoid by a few 1e-6; the projection K (I - P) (P the orthogonal projector on
-        R_t) changes nothing on the complement of the translations."""
-        n = self.n_q
-        R_t = np.asarray(R_t, dtype=float)
-        A = self.A.copy()
-        K_block = A[n:2 * n, :n]
-        A[n:2 * n, :n] = K_block - (K_block @ R_t) @ np.linalg.solve(R_t.T @ R_t, R_t.T)
-        return replace(self, A=A)
-
-
 def shift_invert_refined(A, E, n, shift, max_iterations=4):
     """S = (A - s E)^-1 E by LU and iterative refinement: the residual E - (A - s E) S with the
     stiffness block's product A[n:2n, :n] S[:n] (the large entries) nearly exact (split_product),

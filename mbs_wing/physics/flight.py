@@ -365,12 +365,7 @@ class FreeFlight:
         initial state, which trim leaves at the trimmed one) with the body free (supports off)."""
         self.supports_active(False)
         try:
-            system = linearise_coupled(self.coupling, state)
-            if self.coupling.flow.gust is not None:      # a gust field depends on position
-                return system
-            # forward, plunge (and side) translations: no stiffness in uniform flow and gravity
-            translations = [0, 1] + ([] if self.symmetric else [3])
-            return system.with_translation_invariance(self.rigid_body_modes(system)[:, translations])
+            return linearise_coupled(self.coupling, state)
         finally:
             self.supports_active(True)
 

@@ -287,10 +287,17 @@ def _undamped_section(t, where):
 
 
 def stiffened(section, factor):
-    """Section with its whole stiffness (axial, shear, torsion, bending and their couplings)
-    multiplied by factor (rigid-aircraft comparison): the ratios of its stiffnesses, and so the
-    conditioning of the beam, stay those of the section."""
-    return replace(section, stiffness=section.stiffness * factor)
+    """Section with torsion and bending stiffness (and their couplings) multiplied by factor, capped
+    at the axial/shear stiffness so the beam stays well conditioned (rigid-aircraft comparison):
+    with the whole section x 1e4 the tangent (1e13 N/m) leaves round-off in the rigid-body columns
+    that moved a joined aircraft's spiral by 16 %."""
+    K = section.stiffness.copy()
+    cap = np.min(np.diag(K)[:3])
+    f = min(factor, cap / np.max(np.diag(K)[3:]))
+    K[3:, 3:] *= f
+    K[:3, 3:] *= np.sqrt(f)
+    K[3:, :3] *= np.sqrt(f)
+    return replace(section, stiffness=K)
 
 
 # ---------------------------------------------------------------------------------- the case
@@ -321,6 +328,7 @@ class Case:
         case.check_controls()
         case.check_attachments()
         case.check_surfaces()
+        case.check_half_model_surfaces()
         if case.has_aero:
             check_strip_settings(case.aero_spec().strip)
         case.check_closed_form_references()
@@ -1047,6 +1055,25 @@ class Case:
                 raise InputError(f"{self._control_field(c.name)}.antisymmetric", f"a half model ({half}) has no "
                                  "antisymmetric motion: an antisymmetric control needs a full-span model (the "
                                  "analysis' full_span = true or [root] full_span = true)")
+
+    def check_half_model_surfaces(self):
+        """In a half model (half_model_field) no lifting surface lies in the symmetry plane (a fin
+        on the plane: its mirror image is itself, and the half model's loads would be those of two
+        fins and its sideslip none): InputError naming the surface's member field."""
+        half = self.half_model_field()
+        if not half or not self.has_aero:
+            return
+        axes = self.member_axes()
+        root = axes[self.root_member]
+        y_plane = float(np.interp(self.data["root"]["s"], root.s, root.r_G[:, 1]))
+        aero = self.data["aero"]
+        tables = [("aero.member", aero["member"])] + [(f"aero.surfaces.{name}.member", t["member"])
+                                                        for name, t in aero["surfaces"].items()]
+        for where, member in tables:
+            r = axes[member].r_G
+            if np.all(np.abs(r[:, 1] - y_plane) <= 1e-6 * max(float(axes[member].s[-1]), 1.0)):
+                raise InputError(where, f"member {member!r} lies in the symmetry plane y_G = {y_plane:g} m of a half "
+                                 f"model ({half}): a fin cannot be represented there; model the full span")
 
     def check_controls(self):
         """Each control surface on a lifting member, its s_range within the member and covering a

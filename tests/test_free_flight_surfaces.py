@@ -257,22 +257,13 @@ def test_rigid_limit_with_flexible_tail_plane_and_fin_stiffened(independent, fle
     assert np.min(np.abs(eigenvalues - expected)) / abs(expected) < 0.01
 
 
-NEUTRAL_MISS = ("with a flexible tail plane and fin the neutral lateral motions (side translation and heading) leave a "
-                "spurious oscillation at |lambda| = 1.02e-3 1/s (finite differences of the linearisation), just above "
-                "the 1e-3 neutral threshold of FreeFlight.flight_modes: it is labelled dutch_roll")
-
-
-@pytest.mark.xfail(strict=True, reason=NEUTRAL_MISS)
-def test_flexible_tail_dutch_roll_label(independent, flexible_tail):
+def test_flexible_tail_labels_every_mode(independent, flexible_tail):
+    """With a flexible tail plane and fin the five modes are labelled as the independent model's
+    (within 1 %): the neutral lateral motions (side translation, heading) stay neutral in the exact
+    rigid-body / elastic split of the flight eigen-solve (in nodal coordinates they left a
+    spurious oscillation at |lambda| = 1.02e-3 1/s, labelled dutch_roll)."""
     _, modes = flexible_tail
-    expected = independent["modes"]["dutch_roll"]
-    assert abs(modes["dutch_roll"].eigenvalue - expected) / abs(expected) < 0.01
-
-
-def test_flexible_tail_labels_of_the_other_modes(independent, flexible_tail):
-    # regression beside the xfail above: phugoid, short period, roll and spiral are labelled right
-    _, modes = flexible_tail
-    for name in ("phugoid", "short_period", "roll", "spiral"):
+    for name in ("phugoid", "short_period", "roll", "spiral", "dutch_roll"):
         expected = independent["modes"][name]
         assert abs(modes[name].eigenvalue - expected) / abs(expected) < 0.01, name
 
@@ -408,8 +399,9 @@ def test_a_drag_point_on_a_member_without_aerodynamics_is_refused():
 
 
 def test_a_fin_on_the_symmetry_plane_of_a_half_model_is_refused():
-    raw = conventional_aircraft()
-    raw["aero"]["mirror_plane"] = "xz"
-    del raw["controls"]["rudder"]
+    raw, full = half_aircraft(), conventional_aircraft()
+    raw["members"]["fin"] = full["members"]["fin"]
+    raw["sections"].update({k: v for k, v in full["sections"].items() if k not in raw["sections"]})
+    raw["aero"]["surfaces"]["fin"] = full["aero"]["surfaces"]["fin"]
     error = _error(raw)
-    assert error.field == "aero.surfaces.fin" and "symmetry plane" in str(error)
+    assert error.field.startswith("aero.surfaces.fin") and "symmetry plane" in str(error)

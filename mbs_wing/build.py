@@ -903,7 +903,8 @@ class Case:
             return [ControlSurface(name, c["member"], tuple(c["s_range"]), c["kind"], c["hinge_chord"], c["gearing"],
                                    c["antisymmetric"], c["effectiveness"], c["cm_per_rad"],
                                    float(np.radians(c["deflection_deg"])),
-                                   tuple(float(np.radians(x)) for x in c["bounds_deg"]), c["mirrored"])
+                                   tuple(float(np.radians(x)) for x in c["bounds_deg"]), c["mirrored"],
+                                   c.get("follows"))
                     for name, c in d["controls"].items()]
         flight, aero = d.get("flight"), d.get("aero")
         if not flight or not aero:
@@ -919,8 +920,11 @@ class Case:
         return f"controls.{name}" if self.data["controls"] else "flight"
 
     def lifting_members(self):
-        """Members carrying aerodynamic strips (the [aero] member)."""
-        return [self.data["aero"]["member"]] if self.has_aero else []
+        """Members carrying aerodynamic strips (the [aero] member, then the [aero.surfaces.<name>] ones)."""
+        if not self.has_aero:
+            return []
+        aero = self.data["aero"]
+        return [aero["member"], *(t["member"] for t in aero["surfaces"].values())]
 
     def _gains(self, axes):
         """name -> (N,) strip gains of the controls on member axes (AxisDiscretisation per member):

@@ -27,7 +27,9 @@ class ControlSurface:
     hinge_chord (chord fraction of the hinge aft of the leading edge, VLM), gearing (surface
     deflection per unit control deflection), antisymmetric (the mirror-image strips deflect
     opposite; mirrored: they deflect alike, a symmetric pair), effectiveness / cm_per_rad (strip-theory flap lift and moment per rad; None: the
-    [aero.strip] values), deflection (rad, initial or fixed value in trim), bounds (rad)."""
+    [aero.strip] values), deflection (rad, initial or fixed value in trim), bounds (rad), follows
+    (None, or the name of the control whose deflection this one takes times its gearing: its
+    strips' gains join that control's, fold_followers)."""
 
     name: str
     member: str
@@ -41,6 +43,7 @@ class ControlSurface:
     deflection: float = 0.0
     bounds: tuple = (-0.5, 0.5)
     mirrored: bool = False
+    follows: Optional[str] = None
 
 
 def strip_gains(control: ControlSurface, s_mid, r_mid_G, y_plane, where):
@@ -105,3 +108,14 @@ def check_overlap(gains, where):
                 raise InputError(f"{where}.{name}.s_range", f"overlaps control {taken[int(i)]!r} on strip {int(i)}: a "
                                  "strip carries at most one control surface")
             taken[int(i)] = name
+
+
+def fold_followers(gains, controls):
+    """name -> (N,) gains over one set of strips with each following control's gains added to its
+    leader's (ControlSurface.follows) and the follower left out: a follower has no deflection of
+    its own."""
+    folded = {name: np.array(gain, float) for name, gain in gains.items()}
+    for c in controls:
+        if c.follows is not None:
+            folded[c.follows] = folded[c.follows] + folded.pop(c.name)
+    return folded

@@ -227,6 +227,18 @@ def _check_controls(data):
         if not low <= c["deflection_deg"] <= high:
             raise InputError(f"controls.{name}.deflection_deg", f"initial value {c['deflection_deg']:g} lies outside "
                              f"controls.{name}.bounds_deg [{low:g}, {high:g}]")
+    for name, c in controls.items():
+        leader = c.get("follows")
+        if leader is None:
+            continue
+        if leader not in controls or leader == name:
+            raise InputError(f"controls.{name}.follows", f"names no other control; controls: {', '.join(controls)}")
+        if controls[leader].get("follows") is not None:
+            raise InputError(f"controls.{name}.follows", f"{leader!r} follows another control itself: follow "
+                             f"{controls[leader]['follows']!r}")
+        if c["hinge_chord"] != controls[leader]["hinge_chord"]:
+            raise InputError(f"controls.{name}.hinge_chord", f"a following control has its leader's hinge: "
+                             f"{controls[leader]['hinge_chord']:g} (controls.{leader}.hinge_chord)")
     flight = data.get("flight")
     if not flight:
         return
@@ -244,6 +256,9 @@ def _check_controls(data):
     else:
         known = ("alpha", "thrust", "flap")
     for v in trim["variables"]:
+        if v in controls and controls[v].get("follows") is not None:
+            raise InputError("flight.trim.variables", f"control {v!r} follows {controls[v]['follows']!r}: trim "
+                             "the control it follows")
         if v not in known:
             raise InputError("flight.trim.variables", f"trim variable {v!r} names no control surface; choose from "
                              f"{', '.join(known)}{'' if controls else ' (or define [controls.<name>])'}")

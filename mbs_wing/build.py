@@ -28,7 +28,7 @@ from .full_span import LEFT, MIRRORED, check_symmetric_half, full_span_data, mir
 from .physics.aero_coupling import AeroCoupling, FlowCondition
 from .physics.aero_models import (JoinedStrips, StripSettings, VLMSettings, downwash_mixing, downwash_model,
                                   make_operator, nonlinear_strip_model, nonlinear_vlm_model, stacked_operator)
-from .physics.controls import ControlSurface, check_overlap, strip_gains
+from .physics.controls import ControlSurface, check_overlap, fold_followers, strip_gains
 from .physics.flight import FreeFlight, PointDrag, Propulsor, TrimSettings
 from .physics.geometry import ArcSegment, StraightSegment, discretise_axis
 from .physics.model import (AttachmentSpec, MemberSpec, ModelSpec, PointForceSpec, PointMassSpec, PrescribedRootSpec,
@@ -858,8 +858,10 @@ class Case:
                           vlm_airfoil_corrections=f["vlm_airfoil_corrections"],
                           conditions=conditions, propulsors=props, drag_points=drags, trim=trim)
 
-    def free_flight(self, condition, stiffness_factor=None, kind="strip"):
-        """FreeFlight of the case's aircraft at a FlightCondition (payload overrides applied)."""
+    def free_flight(self, condition, stiffness_factor=None, kind="strip", elements=None):
+        """FreeFlight of the case's aircraft at a FlightCondition (payload overrides applied);
+        elements: element count of the [aero] member, every member refined by the same factor
+        (model_spec; default the case's mesh)."""
         flight = self.flight_spec()
         aero = self.aero_spec()
         names = {p["name"] for p in self.data["point_masses"]}
@@ -869,7 +871,7 @@ class Case:
                                  f"unknown point mass; point masses: {', '.join(sorted(names)) or 'none'}")
         # gravity acts through FreeFlight, turned with the attitude ([environment] gravity is zero here)
         model = build_model(self.model_spec(point_masses=condition.point_masses, stiffness_factor=stiffness_factor,
-                                            gravity=False))
+                                            gravity=False, elements=elements, member=aero.member))
         surfaces = self._lifting_surfaces(model, aero)
         members = [m for m, *_ in surfaces]
         lifting = aero.member if len(surfaces) == 1 else members    # one member: the single-surface operators
@@ -923,7 +925,9 @@ class Case:
                                          ref if len(surfaces) == 1 else [r for _, _, r, *_ in surfaces],
                                          n_chordwise=vlm.n_chordwise, mirror_plane=aero.mirror_plane,
                                          cd0=aero.strip.cd0 if len(surfaces) == 1 else cd0,
-                                         controls=[(c.hinge_chord, gains[c.name]) for c in controls],
+                                         controls=[(c.hinge_chord, gains[c.name]) for c in controls
+                                                   if c.name in gains],
+                                         wake_length_chords=vlm.steady_wake_length_chords,
                                          chord_spacing=vlm.chord_spacing, airfoil=airfoil,
                                          induced_drag=vlm.induced_drag, tip_inset=vlm.tip_inset,
                                          spanwise_subdivisions=vlm.spanwise_subdivisions)
@@ -937,11 +941,12 @@ class Case:
 
     def coupling_gains(self, gains, controls, model, members):
         """name -> (N,) gains over the strips of a coupling of `members` (in that order) from the
-        per-member gains of control_gains (zero on the other members' strips)."""
+        per-member gains of control_gains (zero on the other members' strips), a following
+        control's folded into its leader's (physics.controls.fold_followers)."""
         n = {m: len(model.members[m].elements) for m in members}
         member_of = {c.name: c.member for c in controls}
-        return {name: np.concatenate([gain if member_of[name] == m else np.zeros(n[m]) for m in members])
-                for name, gain in gains.items()}
+        return fold_followers({name: np.concatenate([gain if member_of[name] == m else np.zeros(n[m]) for m in members])
+                               for name, gain in gains.items()}, controls)
 
     # ------------------------------------------------------------------ control surfaces
     def control_surfaces(self):

@@ -20,6 +20,8 @@ SCHEMA = Table("Trim and flight-dynamic eigenvalues about trim for every flight 
     Field("rigid_stiffness_factor", "number", None, "-", "also the same aircraft with all section stiffness "
           "multiplied by this factor (rigid-aircraft comparison)", gt=1, study=True),
     Field("max_frequency", "number", 50.0, "rad/s", "largest |lambda| considered for flight modes", gt=0),
+    Field("elements", "integer", None, description="beam elements of the [aero] member for this analysis (default: "
+          "the case's mesh; every member, its strips and VLM columns refined by the same factor)", ge=1),
     Field("payload_sweep_mass", "string", None, description="point mass varied for the root locus over payload"),
     Field("payload_sweep_values", "numbers", None, "kg", "its masses (condition: the first selected)", gt=0, study=True),
     UNSTEADY_VARIANTS,
@@ -74,7 +76,7 @@ def flight_point(case, condition, settings, stiffness_factor=None, kind="strip",
     figures: a list to which the phugoid and short-period mode-shape FigureData are appended
     (file names <prefix>_<mode>.png, listed in the point's 'figures')."""
     flight = case.flight_spec()
-    ff = case.free_flight(condition, stiffness_factor, kind)
+    ff = case.free_flight(condition, stiffness_factor, kind, elements=settings.get("elements"))
     trim_settings = replace(flight.trim, initial=dict(flight.trim.initial))
     if initial:
         trim_settings.initial.update({k: float(v) for k, v in initial.items() if k in trim_settings.variables})

@@ -66,10 +66,20 @@ class VLMSettings:
     geometry: str = "deformed"
     geometry_tolerance: float = 0.01
     time_domain_tolerance: float = 0.02
+    steady_wake: str = "long"
 
     def operator_options(self):
         """Keyword options of make_operator's 'vlm' kind."""
-        return asdict(self)
+        options = asdict(self)
+        options.pop("steady_wake")
+        return options
+
+    @property
+    def steady_wake_length_chords(self):
+        """Wake length of free flight's nonlinear steady lattice in its mean chords: None (the
+        steady lattice's own, 1000 chords: to infinity) for steady_wake 'long', wake_length_chords
+        for 'wake_length' (the unsteady lattice's wake, e.g. a peer's short one)."""
+        return self.wake_length_chords if self.steady_wake == "wake_length" else None
 
 
 def make_operator(model, member, kind, chord, ref_fraction, **options):
@@ -234,7 +244,7 @@ def nonlinear_strip_model(provider, compressible_at=None, downwash=None):
 def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSettings.n_chordwise, mirror_plane=None,
                         cd0=0.0, controls=(), chord_spacing=VLMSettings.chord_spacing,
                         airfoil=None, induced_drag=VLMSettings.induced_drag, tip_inset=VLMSettings.tip_inset,
-                        spanwise_subdivisions=VLMSettings.spanwise_subdivisions):
+                        spanwise_subdivisions=VLMSettings.spanwise_subdivisions, wake_length_chords=None):
     """Nonlinear steady VLM loads for AeroCoupling(steady_model=...): the lattice is rebuilt on
     the deformed member at every evaluation (node positions and section frames), the onset
     velocity at each collocation point is the air velocity minus the rigid motion of its strip
@@ -251,7 +261,8 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
     component of each strip along the free stream replaced by its Trefftz-plane induced drag:
     near-field drag of a coarse, kinked lattice can even be a thrust).
     spanwise_subdivisions: panels per beam element (the lattice of the linear operator of the same
-    [aero.vlm] table)."""
+    [aero.vlm] table). wake_length_chords: the straight wake's length in the lattice's mean chords
+    (None: aero.vlm_steady's default, 1000 chords)."""
     if induced_drag not in ("near_field", "trefftz"):
         raise InputError("aero.vlm.induced_drag", f"must be 'near_field' or 'trefftz', got {induced_drag!r}")
     from aero.lattice import ControlSurface, build_lattice_from_sections
@@ -305,8 +316,9 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
         V_air = coupling.flow.velocity_G
         onset = V_air[None, :] - frames.v_G[j] - np.cross(frames.omega_G[j], lat.colloc_G - frames.r_G[j])
         deflections = {c.name: float(flap_deflection[first_strip[c.name]]) for c in surfaces} or None
+        wake_length = None if wake_length_chords is None else wake_length_chords * lat.mean_chord
         res = solve_steady(lat, onset, coupling.flow.density, wake_direction=V_air / np.linalg.norm(V_air),
-                           deflections=deflections)
+                           wake_length=wake_length, deflections=deflections)
         loads = res.strip_loads()
         F = loads.force_G.copy()
         if induced_drag == "trefftz":

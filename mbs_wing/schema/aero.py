@@ -57,6 +57,10 @@ VLM = Table("Vortex-lattice settings (continuous-time state space with wake stat
           "by more than this (mean chords) from the shape it was built on", gt=0),
     Field("time_domain_tolerance", "number", 0.02, "chords", "the same during time runs, checked after each step "
           "(less the lattice's common translation; the wake states carry across a rebuild)", gt=0),
+    Field("steady_wake", "string", "long", description="the straight wake of free flight's nonlinear steady "
+          "lattice (trim, the steady loads of flight modes and responses): 'long' (1000 mean chords, a wake to "
+          "infinity) or 'wake_length' (wake_length_chords, the unsteady lattice's: a peer's short wake)",
+          choices=("long", "wake_length")),
 ))
 
 SECTION_POLAR = Table("Viscous section lift (a 2-D polar) for the aerodynamic models 'strip_polar' and "

@@ -1,0 +1,155 @@
+"""The project's side of SHARPy's HALE aircraft: trim and flight-dynamic eigenvalues of
+cases/hale_aircraft.toml with the vortex lattice, beside SHARPy's (results/hale_aircraft*.json,
+written by hale_aircraft.py).
+
+    PYTHONPATH=$PWD python benchmarks/peers/hale_project.py [--variants sharpy_mesh case_mesh ...]
+        [--out benchmarks/peers/results]
+
+Each variant trims the flexible aircraft (angle of attack, elevator, thrust: FreeFlight.trim with
+the nonlinear steady lattice on the deformed shape), linearises it about the trim with the
+unsteady lattice (FreeFlight.linearise) and labels its roots twice:
+- as SHARPy's script does (hale_aircraft.identify on hale_aircraft.describe of each root's
+  rigid-body states: the body node's velocity, angular velocity and rotation angles in the model
+  frame, which is SHARPy's A frame at trim since free flight turns the flow, not the aircraft),
+  so that the same roots are compared;
+- by the project's own kinetic-energy shares (FreeFlight.flight_modes, JSON `project_labels`).
+
+Variants: 'sharpy_mesh' (the [aero] member at 6 elements: SHARPy's 33 nodes, its lattice, 8 + 8
+spanwise panels on the wing, 4 on each tail-plane half and the fin), 'case_mesh' (the case's
+24 + 8 elements per wing half, the lattice 4 x finer spanwise), 'sharpy_mesh_long_wake' (as
+'sharpy_mesh' with a 100-chord wake, trim and linearisation).
+Writes <out>/hale_project.json (every variant, wall times, SHARPy's numbers beside them).
+"""
+import argparse
+import copy
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent.parent
+sys.path[:0] = [str(HERE), str(ROOT)]
+
+import hale_aircraft as sharpy_side  # noqa: E402  (its identification: pure numpy)
+from mbs_wing.physics.modes import tait_bryan_xyz_rate_matrix  # noqa: E402
+from mbs_wing.pipeline import load_case  # noqa: E402
+
+CASE = ROOT / "cases" / "hale_aircraft.toml"
+SHARPY = HERE / "results" / "hale_aircraft.json"
+SHARPY_X2 = HERE / "results" / "hale_aircraft_x2_M4_w20.json"
+MODE_NAMES = ("phugoid", "short_period", "roll", "spiral", "dutch_roll")
+#: element count of the [aero] member (right_wing) giving SHARPy's 33 nodes (6 node intervals of 2 m)
+SHARPY_ELEMENTS = 6
+C_REF, B_HALF = 1.0, 15.758770483143634   # SHARPy's script: chord_main, the right wing tip's y
+
+
+def variant_case(name):
+    """(case, elements of the [aero] member or None) of a variant."""
+    case = load_case(CASE)
+    if name == "case_mesh":
+        return case, None
+    if name == "sharpy_mesh_long_wake":
+        case = copy.copy(case)
+        case.data = copy.deepcopy(case.data)
+        case.data["aero"]["vlm"]["wake_length_chords"] = 100.0
+    elif name != "sharpy_mesh":
+        raise SystemExit(f"unknown variant {name!r}")
+    return case, SHARPY_ELEMENTS
+
+
+def rigid_vector(ff, system, vector):
+    """(u, v, w, p, q, r, phi, theta, psi) (9,) complex of an eigenvector of the free-flight
+    system in the model frame G (= SHARPy's A frame at trim): the body node's velocity, angular
+    velocity and rotation angles (small perturbations about trim)."""
+    model = ff.model
+    n = system.n_q
+    q = system.structure.expand(vector[:n])
+    q_t = system.structure.expand(vector[n:2 * n])
+    idx = model.node_coordinate_indices(model.body_node)
+    import exudyn as exu
+    angles = np.asarray(model.mbs.GetNodeParameter(model.body_node, "referenceCoordinates"))[3:] \
+        + np.asarray(model.mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Initial))[idx[3:]]
+    rate = tait_bryan_xyz_rate_matrix(angles)
+    return np.concatenate([q_t[idx[:3]], rate @ q_t[idx[3:]], q[idx[3:]]]), np.linalg.norm(q_t)
+
+
+def roots(ff, system, cutoff_rad_s=20.0):
+    """Roots below cutoff_rad_s (Im >= 0) with hale_aircraft.describe's rigid-body content."""
+    lam, Z = system.eigen()
+    out = []
+    for k in np.flatnonzero((np.abs(lam.imag) < cutoff_rad_s) & (np.abs(lam.real) < cutoff_rad_s)
+                            & (lam.imag >= -1e-9)):
+        rig, velocity_norm = rigid_vector(ff, system, Z[:, k])
+        d = sharpy_side.describe(lam[k], rig, 10.0, C_REF, B_HALF, Z[:, k], {})
+        # rigid share of the structural velocity (SHARPy's: of its whole state vector)
+        d["rigid_participation"] = float(np.linalg.norm(rig[:6]) / max(velocity_norm, 1e-300))
+        out.append(d)
+    return out
+
+
+def run_variant(name):
+    case, elements = variant_case(name)
+    flight = case.flight_spec()
+    t0 = time.perf_counter()
+    ff = case.free_flight(flight.conditions[0], None, "vlm", elements=elements)
+    trim = ff.trim(flight.trim)
+    t_trim = time.perf_counter() - t0
+    system = ff.linearise(trim.state)
+    t_lin = time.perf_counter() - t0
+    found = roots(ff, system)
+    labels, candidates = sharpy_side.identify(found)
+    _, phugoid, short = ff.flight_modes(system, reference_length=ff.coupling.reference_length, max_frequency=50.0)
+    own = {"phugoid": phugoid, "short_period": short, **ff.lateral_modes}
+    strip = lambda m: {k: v for k, v in m.items() if not k.startswith("_")}  # noqa: E731
+    return {"elements_aero_member": elements or case.member_elements(case.data["aero"]["member"]),
+            "wake_length_chords": case.data["aero"]["vlm"]["wake_length_chords"],
+            "trim": {"alpha_deg": float(np.degrees(trim.alpha)), "thrust_N": float(trim.thrust),
+                     **{f"{k}_deg": float(np.degrees(v)) for k, v in trim.controls.items()},
+                     "iterations": trim.iterations},
+            "states": int(system.A.shape[0]),
+            "flight_modes": {k: strip(v) for k, v in labels.items()},
+            "candidates": {k: [strip(m) for m in v] for k, v in candidates.items()},
+            "all_low_frequency_roots": [strip(m) for m in sorted(found, key=lambda m: m["wn_rad_s"])],
+            "project_labels": {k: None if m is None else [m.eigenvalue.real, m.eigenvalue.imag] for k, m in own.items()},
+            "short_period_coupled": ff.short_period_coupled,
+            "wall_time_s": {"trim": t_trim, "trim_and_linearisation": t_lin, "total": time.perf_counter() - t0}}
+
+
+def sharpy_numbers(path):
+    if not path.exists():
+        return None
+    d = json.loads(path.read_text())
+    return {"trim": {k: d["trim"][k] for k in ("alpha_deg", "elevator_deg", "thrust_N")},
+            "flight_modes": {k: {"real": v["real"], "imag": v["imag"]} for k, v in d["flight_modes"].items()}}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--variants", nargs="+", default=["sharpy_mesh", "case_mesh"])
+    ap.add_argument("--out", default=str(HERE / "results"))
+    args = ap.parse_args()
+    out = Path(args.out) / "hale_project.json"
+    result = json.loads(out.read_text()) if out.exists() else {}
+    result.update({"model": "cases/hale_aircraft.toml (SHARPy's HALE aircraft), VLM",
+                   "sharpy": sharpy_numbers(SHARPY), "sharpy_x2_elements": sharpy_numbers(SHARPY_X2)})
+    result.setdefault("variants", {})
+    for name in args.variants:
+        result["variants"][name] = r = run_variant(name)
+        out.write_text(json.dumps(result, indent=1))
+        t = r["trim"]
+        print(f"{name}: alpha {t['alpha_deg']:.4f} deg, elevator {t['elevator_deg']:.4f} deg, thrust "
+              f"{t['thrust_N']:.4f} N ({r['wall_time_s']['total']:.0f} s)", flush=True)
+        for k in MODE_NAMES:
+            m = r["flight_modes"].get(k)
+            s = (result["sharpy"] or {}).get("flight_modes", {}).get(k)
+            if m:
+                print(f"  {k:>13}: {m['real']:+.4f} {m['imag']:+.4f}i" +
+                      (f"   SHARPy {s['real']:+.4f} {s['imag']:+.4f}i" if s else ""))
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()

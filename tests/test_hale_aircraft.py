@@ -1,0 +1,176 @@
+"""SHARPy's flexible HALE aircraft with its aerodynamics (cases/hale_aircraft.toml): the lattice
+against the independent one built from SHARPy's exported model (tests/independent_rigid_aircraft.py,
+benchmarks/peers/data/hale_aircraft.json), the steady loads of free flight's lattice against it and
+against SHARPy's own static sideslip loads, then trim and flight-dynamic eigenvalues of the flexible
+aircraft against SHARPy 2.4 on the same model (benchmarks/peers/hale_aircraft.py ->
+benchmarks/peers/results/hale_aircraft.json: StaticTrim, then the linearised aeroelastic system
+with the unsteady lattice, roots labelled by the rigid-body content of their eigenvectors).
+
+Everything is compared at SHARPy's mesh: 6 elements on right_wing give SHARPy's 33 nodes and its
+lattice (one spanwise panel per node interval, 4 chordwise, the 5 m wake)."""
+import copy
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from independent_rigid_aircraft import lattice_from_model, rigid_mass_properties
+from aero.vlm_steady import SteadyVLM
+from mbs_wing.pipeline import load_case
+
+ROOT = Path(__file__).resolve().parents[1]
+PEERS = ROOT / "benchmarks" / "peers"
+sys.path.insert(0, str(PEERS))
+import hale_project  # noqa: E402  (the project's side of the comparison; labels roots as SHARPy's script)
+
+MODEL = json.loads((PEERS / "data" / "hale_aircraft.json").read_text())
+# SHARPy 2.4 on its own HALE model (generate_hale.py, n_elem_multiplier 1, M = 4, 20 wake panels,
+# dt 0.025 s): StaticTrim from 3.5 deg / 0 / 5 N, then LinearAeroelastic + AsymptoticStability
+SHARPY = json.loads((PEERS / "results" / "hale_aircraft.json").read_text())
+# SHARPy 2.4 StaticCoupled at alpha 3.976 deg, elevator -1.500 deg, yaw -1 / 0 / +1 deg, every
+# stiffness x 1e4, no gravity (benchmarks/peers/hale_sideslip.py)
+SIDESLIP = json.loads((PEERS / "results" / "hale_sideslip.json").read_text())
+CASE = ROOT / "cases" / "hale_aircraft.toml"
+SHARPY_ELEMENTS = hale_project.SHARPY_ELEMENTS
+
+
+def euler_to_A(alpha_deg, yaw_deg):
+    """SHARPy's euler2rot(0, alpha, yaw) transposed times the free stream: the onset direction in
+    the A frame (x aft, y right, z up) of a body pitched by alpha and yawed by yaw."""
+    a, p = np.radians(alpha_deg), np.radians(yaw_deg)
+    Ry = np.array([[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]])
+    Rz = np.array([[np.cos(p), -np.sin(p), 0], [np.sin(p), np.cos(p), 0], [0, 0, 1]])
+    return (Rz @ Ry).T @ np.array([1.0, 0.0, 0.0])
+
+
+def test_hale_lattice_is_sharpys():
+    """At SHARPy's 33 nodes the case's lattice (all seven lifting members in one lattice) is the
+    independent one built from SHARPy's exported surfaces: 112 panels, the same collocation points,
+    areas and normals (measured 1.1e-16 m; tolerance 1e-12), 35.75 m^2, and the wake of
+    wake_length_chords x the lattice's mean chord is SHARPy's 5 m (20 panels of 0.25 m)."""
+    case = load_case(CASE)
+    lattice = case.coupling("vlm", elements=SHARPY_ELEMENTS).operator.lattice
+    independent = lattice_from_model(MODEL, 0.0)
+
+    def ordered(lat):
+        o = np.lexsort(np.round(lat.colloc_G, 9).T[::-1])
+        return lat.colloc_G[o], lat.area[o], np.abs(lat.normal_G[o])
+
+    assert lattice.n_panels == independent.n_panels == 112
+    for ours, theirs in zip(ordered(lattice), ordered(independent)):
+        np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12)
+    assert lattice.reference_area == pytest.approx(35.75, rel=1e-12)
+    wake_m = case.aero_spec().vlm.wake_length_chords * lattice.mean_chord
+    assert wake_m == pytest.approx(20 * 0.25, rel=1e-12)
+
+
+def steady_loads(ff, alpha_deg, elevator_deg, yaw_deg=0.0):
+    """(F (3,), M (3,) about the centre of mass) of free flight's nonlinear steady lattice on the
+    undeformed aircraft, the flow at alpha and yaw, the elevator deflected."""
+    ff.set_state(np.radians(alpha_deg), 0.0, {"elevator": np.radians(elevator_deg)})
+    cp = ff.coupling
+    cp.set_flow(type(cp.flow)(cp.flow.speed, cp.flow.density, direction_G=tuple(euler_to_A(alpha_deg, yaw_deg))))
+    _, r_cm, _ = rigid_mass_properties(MODEL)
+    return cp.total_load_G(about_G=r_cm)
+
+
+@pytest.fixture(scope="module")
+def free_flight():
+    case = load_case(CASE)
+    return case.free_flight(case.flight_spec().conditions[0], None, "vlm", elements=SHARPY_ELEMENTS)
+
+
+def split_at_the_kinks(model):
+    """The neutral model with each wing half's lattice split at its dihedral kink (node 6 / 14)
+    into two surfaces, as the case's members are (the wing and its tip)."""
+    split = copy.deepcopy(model)
+    surfaces = []
+    for s in split["lifting_surfaces"]:
+        if s["name"] in ("right_wing", "left_wing"):
+            surfaces += [dict(s, span_nodes=s["span_nodes"][:7]),
+                         dict(s, name=s["name"] + "_tip", span_nodes=s["span_nodes"][6:])]
+        else:
+            surfaces.append(s)
+    split["lifting_surfaces"] = surfaces
+    return split
+
+
+def test_hale_free_flight_lattice_loads_match_the_independent_lattice(free_flight):
+    """Free flight's nonlinear steady lattice (near-field Kutta-Joukowski forces on every bound
+    segment, straight 5 m wake along the flow) on the undeformed aircraft at alpha 3.976 deg, yaw 0
+    and +-1 deg, against the independent steady lattice (SteadyVLM, 5 m wake) of the same surfaces
+    split at the dihedral kinks as the case's members are. Elevator 0: measured 4e-16 of the lift
+    in every force and moment (m) component (tolerance 1e-12). Elevator -1.5 deg: the case's control
+    turns the tail plane's panel normals, the independent model rotates the tail plane about its
+    hinge (panel positions too): measured 1.5e-5 / 1.5e-4 (tolerance 5e-5 / 5e-4); the pitching
+    moments differ by 0.11 N m, 0.001 deg of elevator.
+    A lattice surface through the kink instead (SHARPy's and the independent model's wing half):
+    the chordwise bound segments of a junction take the induced velocity of their own surface's
+    spanwise segments only, so the split lattice's lift is 6.1e-4 larger and its side force per
+    degree of yaw 1.5 % smaller (measured here, tolerance 20 %)."""
+    _, r_cm, _ = rigid_mass_properties(MODEL)
+    split = split_at_the_kinks(MODEL)
+    for elevator, tol_F, tol_M in ((0.0, 1e-12, 1e-12), (-1.49970, 5e-5, 5e-4)):
+        lattice = lattice_from_model(split, np.radians(elevator))
+        for yaw in (-1.0, 0.0, 1.0):
+            F, M = steady_loads(free_flight, 3.97583, elevator, yaw)
+            onset = 10.0 * euler_to_A(3.97583, yaw)
+            res = SteadyVLM(lattice, onset, wake_length=5.0).solve(onset, 1.225, moment_point_G=r_cm, v_ref_G=onset)
+            lift = abs(res.total_force_G[2])
+            np.testing.assert_allclose(F, res.total_force_G, rtol=0, atol=tol_F * lift)
+            np.testing.assert_allclose(M, res.total_moment_G, rtol=0, atol=tol_M * lift * 1.0)
+    whole = lattice_from_model(MODEL, 0.0)
+    loads = {}
+    for yaw in (-1.0, 0.0):
+        onset = 10.0 * euler_to_A(3.97583, yaw)
+        loads[yaw] = SteadyVLM(whole, onset, wake_length=5.0).solve(onset, 1.225, moment_point_G=r_cm, v_ref_G=onset)
+    F0, _ = steady_loads(free_flight, 3.97583, 0.0, 0.0)
+    F1, _ = steady_loads(free_flight, 3.97583, 0.0, -1.0)
+    assert F0[2] / loads[0.0].total_force_G[2] - 1 == pytest.approx(6.1e-4, rel=0.2)
+    assert F1[1] / loads[-1.0].total_force_G[1] - 1 == pytest.approx(-0.0148, rel=0.2)
+
+
+def test_hale_sideslip_derivatives_match_sharpys_static_lattice(free_flight):
+    """Side force, rolling and yawing moment per degree of yaw at SHARPy's rigid-limit trim
+    attitude (alpha 3.976 deg, elevator -1.500 deg), central differences over +-1 deg, against
+    SHARPy's StaticCoupled loads (results/hale_sideslip.json): measured +1.18 %, -0.41 %, -0.58 %
+    (the independent lattice's differences from SHARPy, +1.2 %, -0.4 %, -0.6 %: the same lattice);
+    tolerance 2 %. Lift at yaw 0: measured -0.03 % (tolerance 0.2 %)."""
+    alpha, elevator = SIDESLIP["alpha_deg"], SIDESLIP["elevator_deg"]
+    lo, mid, hi = (steady_loads(free_flight, alpha, elevator, yaw) for yaw in (-1.0, 0.0, 1.0))
+    ours = {"dY_dyaw_N_per_deg": (hi[0][1] - lo[0][1]) / 2, "dMx_dyaw_Nm_per_deg": (hi[1][0] - lo[1][0]) / 2,
+            "dMz_dyaw_Nm_per_deg": (hi[1][2] - lo[1][2]) / 2}
+    theirs = SIDESLIP["per_degree_of_yaw"]["sharpy"]
+    for key, value in ours.items():
+        assert value == pytest.approx(theirs[key], rel=0.02), key
+    assert mid[0][2] == pytest.approx(SIDESLIP["sharpy"][1]["force_A_N"][2], rel=2e-3)
+
+
+# ---------------------------------------------------------------- flexible aircraft: trim and flight modes
+@pytest.fixture(scope="module")
+def flexible():
+    """The project's trim and labelled roots at SHARPy's mesh (hale_project.run_variant)."""
+    return hale_project.run_variant("sharpy_mesh")
+
+
+def _root(result, name):
+    m = result["flight_modes"][name]
+    return complex(m["real"], m["imag"])
+
+
+def _sharpy(name):
+    m = SHARPY["flight_modes"][name]
+    return complex(m["real"], m["imag"])
+
+
+@pytest.mark.slow
+def test_hale_trim_matches_sharpy(flexible):
+    """Trim of the flexible aircraft (alpha, elevator, thrust) against SHARPy's StaticTrim at the same
+    model, mesh and 5 m wake: 4.3314 deg / -2.1792 deg / 6.0047 N. Acceptance 0.2 deg / 0.3 deg / 5 %;
+    measured -0.003 deg, +0.004 deg, -0.74 %."""
+    t, s = flexible["trim"], SHARPY["trim"]
+    assert t["alpha_deg"] == pytest.approx(s["alpha_deg"], abs=0.2)
+    assert t["elevator_deg"] == pytest.approx(s["elevator_deg"], abs=0.3)
+    assert t["thrust_N"] == pytest.approx(s["thrust_N"], rel=0.05)

@@ -135,16 +135,16 @@ def test_hale_free_flight_lattice_loads_match_the_independent_lattice(free_fligh
 def test_hale_sideslip_derivatives_match_sharpys_static_lattice(free_flight):
     """Side force, rolling and yawing moment per degree of yaw at SHARPy's rigid-limit trim
     attitude (alpha 3.976 deg, elevator -1.500 deg), central differences over +-1 deg, against
-    SHARPy's StaticCoupled loads (results/hale_sideslip.json): measured +1.18 %, -0.41 %, -0.58 %
-    (the independent lattice's differences from SHARPy, +1.2 %, -0.4 %, -0.6 %: the same lattice);
-    tolerance 2 %. Lift at yaw 0: measured -0.03 % (tolerance 0.2 %)."""
+    SHARPy's StaticCoupled loads (results/hale_sideslip.json): measured -0.21 %, +0.03 %, -0.25 %
+    (tolerance 1 %; the independent lattice with each wing half one surface: +1.2 %, -0.4 %,
+    -0.6 %). Lift at yaw 0: measured +0.03 % (tolerance 0.2 %)."""
     alpha, elevator = SIDESLIP["alpha_deg"], SIDESLIP["elevator_deg"]
     lo, mid, hi = (steady_loads(free_flight, alpha, elevator, yaw) for yaw in (-1.0, 0.0, 1.0))
     ours = {"dY_dyaw_N_per_deg": (hi[0][1] - lo[0][1]) / 2, "dMx_dyaw_Nm_per_deg": (hi[1][0] - lo[1][0]) / 2,
             "dMz_dyaw_Nm_per_deg": (hi[1][2] - lo[1][2]) / 2}
     theirs = SIDESLIP["per_degree_of_yaw"]["sharpy"]
     for key, value in ours.items():
-        assert value == pytest.approx(theirs[key], rel=0.02), key
+        assert value == pytest.approx(theirs[key], rel=0.01), key
     assert mid[0][2] == pytest.approx(SIDESLIP["sharpy"][1]["force_A_N"][2], rel=2e-3)
 
 
@@ -174,3 +174,112 @@ def test_hale_trim_matches_sharpy(flexible):
     assert t["alpha_deg"] == pytest.approx(s["alpha_deg"], abs=0.2)
     assert t["elevator_deg"] == pytest.approx(s["elevator_deg"], abs=0.3)
     assert t["thrust_N"] == pytest.approx(s["thrust_N"], rel=0.05)
+
+
+def _frequency_and_damping(lam):
+    """(|lambda| rad/s, damping ratio -Re/|lambda|) of a root (a real root: its rate, ratio 1)."""
+    return abs(lam), -lam.real / abs(lam)
+
+
+@pytest.mark.slow
+def test_hale_phugoid_matches_sharpy(flexible):
+    """Phugoid against SHARPy's (-0.0591 +- 0.3018i rad/s): acceptance 5 % in frequency, 10 % in
+    damping ratio; measured -1.1 % / +3.9 % (our -0.0608 +- 0.2980i)."""
+    (w, z), (w_s, z_s) = _frequency_and_damping(_root(flexible, "phugoid")), _frequency_and_damping(_sharpy("phugoid"))
+    assert w == pytest.approx(w_s, rel=0.05)
+    assert z == pytest.approx(z_s, rel=0.10)
+
+
+@pytest.mark.slow
+def test_hale_short_period_frequency_matches_sharpy(flexible):
+    """Short period (the slowest longitudinal oscillation led by w, as SHARPy's script labels it)
+    against SHARPy's -3.745 +- 4.074i rad/s: acceptance 5 % in frequency; measured +0.6 %."""
+    w, _ = _frequency_and_damping(_root(flexible, "short_period"))
+    assert w == pytest.approx(_frequency_and_damping(_sharpy("short_period"))[0], rel=0.05)
+
+
+@pytest.mark.slow
+def test_hale_dutch_roll_damping_matches_sharpy(flexible):
+    """Dutch roll damping ratio against SHARPy's (0.807): acceptance 10 %; measured +1.2 %."""
+    _, z = _frequency_and_damping(_root(flexible, "dutch_roll"))
+    assert z == pytest.approx(_frequency_and_damping(_sharpy("dutch_roll"))[1], rel=0.10)
+
+
+def _residual(result, name, part):
+    """Relative difference of a root's frequency (part 0) or damping ratio (part 1) from SHARPy's."""
+    ours, theirs = _frequency_and_damping(_root(result, name))[part], _frequency_and_damping(_sharpy(name))[part]
+    return ours / theirs - 1.0
+
+
+SHORT_PERIOD_CAUSE = ("SHARPy's discrete-time lattice (dt = chord / (4 U) = 0.025 s) is not converged in time for "
+                      "this 0.18 s mode: at dt 0.0125 s (8 chordwise and 40 wake panels, "
+                      "results/hale_aircraft_x1_M8_w40.json) its damping ratio rises 4.3 % toward this one's, which "
+                      "moves -0.3 % from 4 to 8 chordwise panels (continuous time); SHARPy extrapolated to dt -> 0 "
+                      "(first order) 0.735, 1.7 % below this one at 8 panels")
+ROLL_CAUSE = ("SHARPy's time step: at dt 0.0125 s (M = 8) its roll root is -3.197 rad/s, 5.2 % faster, toward this "
+              "one's -3.268 (-3.244 at M = 8: 1.5 % apart); extrapolated to dt -> 0 (first order) -3.354; the four "
+              "slowest roll-led real roots correspond: -3.27 / -7.68 / -9.58 / -11.5 against SHARPy's -3.04 / -7.24 / "
+              "-9.19 / -10.76")
+DUTCH_ROLL_CAUSE = ("not explained: SHARPy's Dutch-roll frequency moves 0.5 % with half its time step and 3.6 % "
+                    "with twice its elements, this one's -0.5 % with 8 chordwise panels and -8.7 % with a 100-chord "
+                    "wake; with every stiffness x 1e4 "
+                    "SHARPy's is within 3.4 % of the classical rigid model of the same lattice (hale_rigid_model.py), "
+                    "and its flexibility lowers it by 40 %, here by 18 % from that rigid value")
+SPIRAL_CAUSE = ("not explained: this root (-0.0043 rad/s, a slow turn without sideslip; +0.0017 with 8 chordwise "
+                "panels: neutral within the finite-difference noise) is of the classical rigid model's size "
+                "(-0.019 rad/s, hale_rigid_model.py); SHARPy's -1.127 rad/s (sideslip 0.6 of the heading) "
+                "is 8 x its own rigid limit (-0.143), which is already 7 x the classical model's")
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=SHORT_PERIOD_CAUSE)
+def test_hale_short_period_damping_matches_sharpy(flexible):
+    """Short-period damping ratio against SHARPy's 0.677: acceptance 10 %."""
+    assert abs(_residual(flexible, "short_period", 1)) <= 0.10
+
+
+@pytest.mark.slow
+def test_hale_short_period_damping_regression(flexible):
+    """Today's short-period damping ratio 0.750, +10.9 % off SHARPy's (see SHORT_PERIOD_CAUSE)."""
+    assert _residual(flexible, "short_period", 1) == pytest.approx(0.109, abs=0.005)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=ROLL_CAUSE)
+def test_hale_roll_matches_sharpy(flexible):
+    """Roll subsidence root against SHARPy's -3.039 rad/s: acceptance 5 %."""
+    assert abs(_residual(flexible, "roll", 0)) <= 0.05
+
+
+@pytest.mark.slow
+def test_hale_roll_regression(flexible):
+    """Today's roll root -3.268 rad/s, +7.5 % off SHARPy's (see ROLL_CAUSE)."""
+    assert _residual(flexible, "roll", 0) == pytest.approx(0.0753, abs=0.005)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=DUTCH_ROLL_CAUSE)
+def test_hale_dutch_roll_frequency_matches_sharpy(flexible):
+    """Dutch-roll frequency against SHARPy's 0.871 rad/s: acceptance 5 %."""
+    assert abs(_residual(flexible, "dutch_roll", 0)) <= 0.05
+
+
+@pytest.mark.slow
+def test_hale_dutch_roll_frequency_regression(flexible):
+    """Today's Dutch roll -0.940 +- 0.665i rad/s (1.152 rad/s), +32.3 % off SHARPy's (DUTCH_ROLL_CAUSE)."""
+    assert _residual(flexible, "dutch_roll", 0) == pytest.approx(0.323, abs=0.01)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=SPIRAL_CAUSE)
+def test_hale_spiral_matches_sharpy(flexible):
+    """Spiral root against SHARPy's -1.127 rad/s: acceptance 5 %."""
+    assert abs(_residual(flexible, "spiral", 0)) <= 0.05
+
+
+@pytest.mark.slow
+def test_hale_spiral_regression(flexible):
+    """Today's spiral root -0.0043 rad/s (SPIRAL_CAUSE): a stable root below 0.01 rad/s (measured
+    -0.00426; the finite-difference Jacobians of the rebuilt lattice leave ~1e-4 on the neutral roots)."""
+    lam = _root(flexible, "spiral")
+    assert lam.imag == 0.0 and -0.01 < lam.real < -0.002

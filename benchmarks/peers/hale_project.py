@@ -17,7 +17,9 @@ unsteady lattice (FreeFlight.linearise) and labels its roots twice:
 Variants: 'sharpy_mesh' (the [aero] member at 6 elements: SHARPy's 33 nodes, its lattice, 8 + 8
 spanwise panels on the wing, 4 on each tail-plane half and the fin), 'case_mesh' (the case's
 24 + 8 elements per wing half, the lattice 4 x finer spanwise), 'sharpy_mesh_long_wake' (as
-'sharpy_mesh' with a 100-chord wake, trim and linearisation).
+'sharpy_mesh' with a 100-chord wake, trim and linearisation), 'sharpy_mesh_M8' (8 chordwise
+panels, as SHARPy's --chordwise 8 run), 'sharpy_mesh_stiff' (every stiffness x 100, wing bending 10 x
+faster: nearly rigid for the flight modes below 5 rad/s).
 Writes <out>/hale_project.json (every variant, wall times, SHARPy's numbers beside them).
 """
 import argparse
@@ -40,9 +42,13 @@ from mbs_wing.pipeline import load_case  # noqa: E402
 CASE = ROOT / "cases" / "hale_aircraft.toml"
 SHARPY = HERE / "results" / "hale_aircraft.json"
 SHARPY_X2 = HERE / "results" / "hale_aircraft_x2_M4_w20.json"
+SHARPY_M8 = HERE / "results" / "hale_aircraft_x1_M8_w40.json"
 MODE_NAMES = ("phugoid", "short_period", "roll", "spiral", "dutch_roll")
 #: element count of the [aero] member (right_wing) giving SHARPy's 33 nodes (6 node intervals of 2 m)
 SHARPY_ELEMENTS = 6
+#: stiffness factor of the stiffened variant (SHARPy's rigid limit is x 1e4; here the static solves
+#: of the trim do not converge at 1e3 or 1e4: EA reaches 1.5e10 N on the wing)
+STIFF_FACTOR = 1e2
 C_REF, B_HALF = 1.0, 15.758770483143634   # SHARPy's script: chord_main, the right wing tip's y
 
 
@@ -55,15 +61,21 @@ def variant_case(name):
         case = copy.copy(case)
         case.data = copy.deepcopy(case.data)
         case.data["aero"]["vlm"]["wake_length_chords"] = 100.0
-    elif name != "sharpy_mesh":
+    elif name == "sharpy_mesh_M8":
+        case = copy.copy(case)
+        case.data = copy.deepcopy(case.data)
+        case.data["aero"]["vlm"]["n_chordwise"] = 8
+    elif name not in ("sharpy_mesh", "sharpy_mesh_stiff"):
         raise SystemExit(f"unknown variant {name!r}")
     return case, SHARPY_ELEMENTS
 
 
 def rigid_vector(ff, system, vector):
     """(u, v, w, p, q, r, phi, theta, psi) (9,) complex of an eigenvector of the free-flight
-    system in the model frame G (= SHARPy's A frame at trim): the body node's velocity, angular
-    velocity and rotation angles (small perturbations about trim)."""
+    system in the body frame A (SHARPy's; the model frame G at trim): the body node's velocity
+    relative to the air, angular velocity and rotation angles, small perturbations about trim. The
+    model flies at rest in a moving air (flow velocity V_air in G), so the body's velocity through
+    the air is V0 = -V_air, and in the rotated body frame dV_A = dv_G - dtheta x V0."""
     model = ff.model
     n = system.n_q
     q = system.structure.expand(vector[:n])
@@ -73,7 +85,9 @@ def rigid_vector(ff, system, vector):
     angles = np.asarray(model.mbs.GetNodeParameter(model.body_node, "referenceCoordinates"))[3:] \
         + np.asarray(model.mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Initial))[idx[3:]]
     rate = tait_bryan_xyz_rate_matrix(angles)
-    return np.concatenate([q_t[idx[:3]], rate @ q_t[idx[3:]], q[idx[3:]]]), np.linalg.norm(q_t)
+    rotation = rate @ q[idx[3:]]           # small rotation vector of the body, G
+    V0 = -np.asarray(ff.coupling.flow.velocity_G, float)
+    return np.concatenate([q_t[idx[:3]] - np.cross(rotation, V0), rate @ q_t[idx[3:]], rotation]), np.linalg.norm(q_t)
 
 
 def roots(ff, system, cutoff_rad_s=20.0):
@@ -90,17 +104,35 @@ def roots(ff, system, cutoff_rad_s=20.0):
     return out
 
 
+def identify(found):
+    """hale_aircraft.identify's labels and candidates, the roll being the slowest real lateral
+    root led by p: SHARPy's script picks the p-led root of the largest rigid share of its whole
+    state vector, which in SHARPy's results is that same root (-3.04 rad/s, the next ones -7.2 and
+    -9.2); this system's state vector (balanced wake states) gives no comparable share."""
+    labels, candidates = sharpy_side.identify(found)
+    c = lambda m, *keys: max(m["content_scaled"][k] for k in keys)   # noqa: E731
+    rolling = sorted([m for m in found if m["lateral_share"] >= m["longitudinal_share"] and abs(m["imag"]) <= 1e-6
+                      and c(m, "p b/2U") >= c(m, "r b/2U", "v/U")], key=lambda m: m["wn_rad_s"])[:4]
+    if rolling:
+        labels["roll"] = rolling[0]
+        candidates["roll"] = rolling
+    return labels, candidates
+
+
 def run_variant(name):
     case, elements = variant_case(name)
     flight = case.flight_spec()
     t0 = time.perf_counter()
-    ff = case.free_flight(flight.conditions[0], None, "vlm", elements=elements)
+    ff = case.free_flight(flight.conditions[0], STIFF_FACTOR if name.endswith("_stiff") else None, "vlm",
+                          elements=elements)
     trim = ff.trim(flight.trim)
     t_trim = time.perf_counter() - t0
     system = ff.linearise(trim.state)
     t_lin = time.perf_counter() - t0
-    found = roots(ff, system)
-    labels, candidates = sharpy_side.identify(found)
+    # the neutral roots (heading, position): zero analytically, ~1e-4 from the finite-difference
+    # Jacobians of the rebuilt lattice (FreeFlight.flight_modes' threshold)
+    found = [m for m in roots(ff, system) if m["wn_rad_s"] > 1e-3]
+    labels, candidates = identify(found)
     _, phugoid, short = ff.flight_modes(system, reference_length=ff.coupling.reference_length, max_frequency=50.0)
     own = {"phugoid": phugoid, "short_period": short, **ff.lateral_modes}
     strip = lambda m: {k: v for k, v in m.items() if not k.startswith("_")}  # noqa: E731
@@ -134,7 +166,8 @@ def main():
     out = Path(args.out) / "hale_project.json"
     result = json.loads(out.read_text()) if out.exists() else {}
     result.update({"model": "cases/hale_aircraft.toml (SHARPy's HALE aircraft), VLM",
-                   "sharpy": sharpy_numbers(SHARPY), "sharpy_x2_elements": sharpy_numbers(SHARPY_X2)})
+                   "sharpy": sharpy_numbers(SHARPY), "sharpy_x2_elements": sharpy_numbers(SHARPY_X2),
+                   "sharpy_M8_dt_half": sharpy_numbers(SHARPY_M8)})
     result.setdefault("variants", {})
     for name in args.variants:
         result["variants"][name] = r = run_variant(name)

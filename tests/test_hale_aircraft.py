@@ -18,7 +18,9 @@ import pytest
 
 from independent_rigid_aircraft import lattice_from_model, rigid_mass_properties
 from aero.vlm_steady import SteadyVLM
-from mbs_wing.pipeline import load_case
+from mbs_wing.errors import InputError
+from mbs_wing.pipeline import load_case, validate_case
+from mbs_wing.schema.document import read_document
 
 ROOT = Path(__file__).resolve().parents[1]
 PEERS = ROOT / "benchmarks" / "peers"
@@ -146,6 +148,35 @@ def test_hale_sideslip_derivatives_match_sharpys_static_lattice(free_flight):
     for key, value in ours.items():
         assert value == pytest.approx(theirs[key], rel=0.01), key
     assert mid[0][2] == pytest.approx(SIDESLIP["sharpy"][1]["force_A_N"][2], rel=2e-3)
+
+
+@pytest.mark.parametrize("edit, field", [
+    (lambda d: d["controls"]["elevator_left"].update(follows="canard"), "controls.elevator_left.follows"),
+    (lambda d: d["controls"]["elevator_left"].update(follows="elevator_left"), "controls.elevator_left.follows"),
+    (lambda d: d["controls"]["rudder"].update(follows="elevator_left", hinge_chord=0.1), "controls.rudder.follows"),
+    (lambda d: d["controls"]["elevator_left"].update(hinge_chord=0.25), "controls.elevator_left.hinge_chord"),
+    (lambda d: d["flight"]["trim"].update(variables=["alpha", "thrust", "elevator_left"]), "flight.trim.variables"),
+])
+def test_hale_following_control_bad_input(edit, field):
+    """A following control names another control that does not follow one itself, has its leader's
+    hinge and is no trim variable: one-line errors naming the field, when the case is loaded."""
+    raw = read_document(CASE)
+    edit(raw)
+    with pytest.raises(InputError) as error:
+        validate_case(raw, name="hale_aircraft")
+    assert error.value.field == field
+
+
+def test_hale_elevator_deflects_both_tail_halves_trailing_edge_down(free_flight):
+    """The elevator's gains: +1 on the right tail plane's strips (z_S up), -1 on the left's (z_S
+    down, the following control's gearing), none elsewhere; the rudder's -1 on the fin's (z_S to
+    the left: trailing edge left positive)."""
+    cp, gains = free_flight.coupling, free_flight.control_gains
+    strips = cp.geometry.member_strips
+    assert set(gains) == {"elevator", "rudder"}
+    for name, member, value in (("elevator", "right_tail", 1.0), ("elevator", "left_tail", -1.0), ("rudder", "fin", -1.0)):
+        assert np.all(gains[name][strips[member]] == value)
+    assert np.count_nonzero(gains["elevator"]) == 8 and np.count_nonzero(gains["rudder"]) == 4
 
 
 # ---------------------------------------------------------------- flexible aircraft: trim and flight modes

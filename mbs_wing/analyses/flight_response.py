@@ -240,7 +240,7 @@ def check(case, name, settings):
                              f"cannot fly it; give the analysis full_span = true or a full-span case")
     if settings["control"] is not None and "flap" in settings["controls"]:
         raise InputError(f"{where}.control", "the history of the control 'flap' is also in controls.flap: give it once")
-    known = [c.name for c in case.control_surfaces()]
+    known = [c.name for c in case.control_surfaces() if c.follows is None]   # a following control has no input
     tables = [(f"controls.{k}", t) for k, t in settings["controls"].items()] + [("control", settings["control"]),
                                                                                 ("thrust", settings["thrust"])]
     for key, table in tables:

@@ -153,7 +153,7 @@ def test_hale_sideslip_derivatives_match_sharpys_static_lattice(free_flight):
 @pytest.mark.parametrize("edit, field", [
     (lambda d: d["controls"]["elevator_left"].update(follows="canard"), "controls.elevator_left.follows"),
     (lambda d: d["controls"]["elevator_left"].update(follows="elevator_left"), "controls.elevator_left.follows"),
-    (lambda d: d["controls"]["rudder"].update(follows="elevator_left", hinge_chord=0.1), "controls.rudder.follows"),
+    (lambda d: d["controls"]["rudder"].update(follows="elevator_left", hinge_chord=0.01), "controls.rudder.follows"),
     (lambda d: d["controls"]["elevator_left"].update(hinge_chord=0.25), "controls.elevator_left.hinge_chord"),
     (lambda d: d["flight"]["trim"].update(variables=["alpha", "thrust", "elevator_left"]), "flight.trim.variables"),
 ])

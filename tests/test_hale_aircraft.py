@@ -256,10 +256,11 @@ DUTCH_ROLL_CAUSE = ("not explained: SHARPy's Dutch-roll frequency moves 0.5 % wi
                     "wake; with every stiffness x 1e4 "
                     "SHARPy's is within 3.4 % of the classical rigid model of the same lattice (hale_rigid_model.py), "
                     "and its flexibility lowers it by 40 %, here by 18 % from that rigid value")
-SPIRAL_CAUSE = ("not explained: this root (-0.0043 rad/s, a slow turn without sideslip; +0.0017 with 8 chordwise "
-                "panels: neutral within the finite-difference noise) is of the classical rigid model's size "
-                "(-0.019 rad/s, hale_rigid_model.py); SHARPy's -1.127 rad/s (sideslip 0.6 of the heading) "
-                "is 8 x its own rigid limit (-0.143), which is already 7 x the classical model's")
+SPIRAL_CAUSE = ("not explained: this root, -0.386 rad/s, has the make-up of SHARPy's -1.127 (led by the heading, "
+                "sideslip 0.39 and bank 0.35 of it; SHARPy's 0.59 and 0.29) and is 20 x the classical rigid model's "
+                "-0.019 (hale_rigid_model.py), as SHARPy's is 8 x its own rigid limit; it moves +1.0 % with 8 "
+                "chordwise panels and +12 % with a 100-chord wake, SHARPy's -8 % at half its time step and -12 % with "
+                "twice its elements")
 
 
 @pytest.mark.slow
@@ -310,7 +311,9 @@ def test_hale_spiral_matches_sharpy(flexible):
 
 @pytest.mark.slow
 def test_hale_spiral_regression(flexible):
-    """Today's spiral root -0.0043 rad/s (SPIRAL_CAUSE): a stable root below 0.01 rad/s (measured
-    -0.00426; the finite-difference Jacobians of the rebuilt lattice leave ~1e-4 on the neutral roots)."""
+    """Today's spiral root -0.386 rad/s, -65.8 % off SHARPy's (SPIRAL_CAUSE). The slower root at
+    -0.0043 rad/s is the neutral heading mode (a pure heading change, zero analytically; the
+    finite-difference Jacobians leave it there), left out below 0.01 rad/s as SHARPy's exact zero."""
     lam = _root(flexible, "spiral")
-    assert lam.imag == 0.0 and -0.01 < lam.real < -0.002
+    assert lam.imag == 0.0
+    assert _residual(flexible, "spiral", 0) == pytest.approx(-0.658, abs=0.01)

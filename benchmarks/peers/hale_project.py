@@ -49,6 +49,11 @@ SHARPY_ELEMENTS = 6
 #: stiffness factor of the stiffened variant (SHARPy's rigid limit is x 1e4; here the static solves
 #: of the trim do not converge at 1e3 or 1e4: EA reaches 1.5e10 N on the wing)
 STIFF_FACTOR = 1e2
+#: the neutral roots (positions, heading) are zero analytically; the finite-difference Jacobians of
+#: the rebuilt lattice leave them below this: the heading root at -0.0043 rad/s (4 chordwise panels)
+#: or -0.0021 +- 0.0010i (8), a pure heading change (no sideslip, rates below 1e-2 of it): SHARPy's
+#: exact zero, which its script leaves out
+NEUTRAL_RAD_S = 0.01
 C_REF, B_HALF = 1.0, 15.758770483143634   # SHARPy's script: chord_main, the right wing tip's y
 
 
@@ -129,9 +134,7 @@ def run_variant(name):
     t_trim = time.perf_counter() - t0
     system = ff.linearise(trim.state)
     t_lin = time.perf_counter() - t0
-    # the neutral roots (heading, position): zero analytically, ~1e-4 from the finite-difference
-    # Jacobians of the rebuilt lattice (FreeFlight.flight_modes' threshold)
-    found = [m for m in roots(ff, system) if m["wn_rad_s"] > 1e-3]
+    found = [m for m in roots(ff, system) if m["wn_rad_s"] > NEUTRAL_RAD_S]
     labels, candidates = identify(found)
     _, phugoid, short = ff.flight_modes(system, reference_length=ff.coupling.reference_length, max_frequency=50.0)
     own = {"phugoid": phugoid, "short_period": short, **ff.lateral_modes}
@@ -156,6 +159,16 @@ def sharpy_numbers(path):
     d = json.loads(path.read_text())
     return {"trim": {k: d["trim"][k] for k in ("alpha_deg", "elevator_deg", "thrust_N")},
             "flight_modes": {k: {"real": v["real"], "imag": v["imag"]} for k, v in d["flight_modes"].items()}}
+
+
+def relabel(path):
+    """Label the saved roots of every variant in a results file again (identify), without solving."""
+    result = json.loads(Path(path).read_text())
+    for r in result["variants"].values():
+        found = [m for m in r["all_low_frequency_roots"] if m["wn_rad_s"] > NEUTRAL_RAD_S]
+        labels, candidates = identify(found)
+        r["flight_modes"], r["candidates"] = labels, candidates
+    Path(path).write_text(json.dumps(result, indent=1))
 
 
 def main():

@@ -31,7 +31,7 @@ def _strip(**extra):
     return {"unsteady": "quasi_steady", "added_mass": False, "cd0": 0.01, **extra}
 
 
-def conventional_aircraft(downwash=0.3, fin=True, dihedral=DIHEDRAL):
+def conventional_aircraft(downwash=0.3, fin=True, dihedral=DIHEDRAL, rigid_tail=True):
     """Raw case tables of the aircraft (numbers of a small UAV, chosen here): wing 10 m span, 1 m
     chord, 5 deg dihedral, 20 kg, its mid-span node the free body (20 kg, centre of mass 0.6 m ahead
     of the wing's quarter chord); a rigid fuselage (10 kg) from 1 m ahead to 4 m aft, attached to
@@ -56,11 +56,11 @@ def conventional_aircraft(downwash=0.3, fin=True, dihedral=DIHEDRAL):
              "tail": {"start_G": [4.0, -1.5, 0.0], "chord_direction_G": [1.0, 0.0, 0.0],
                       "segments": [{"type": "straight", "length": 3.0, "direction_G": [0.0, 1.0, 0.0],
                                     "elements": 6, "section": "tail"}],
-                      "attach": {"to": "body"}, "rigid": True},
+                      "attach": {"to": "body"}, "rigid": rigid_tail},
              "fin": {"start_G": [4.0, 0.0, 0.0], "chord_direction_G": [1.0, 0.0, 0.0],
                      "segments": [{"type": "straight", "length": 1.0, "direction_G": [0.0, 0.0, 1.0],
                                    "elements": 3, "section": "tail"}],
-                     "attach": {"to": "fuselage", "s": 5.0}, "rigid": True}},
+                     "attach": {"to": "fuselage", "s": 5.0}, "rigid": rigid_tail}},
          "root": {"type": "free_body", "member": "wing", "s": 5.0, "mass": 20.0, "cg_G": [-0.6, 0.0, 0.0],
                   "inertia_G": [[4.0, 0.0, 0.0], [0.0, 6.0, 0.0], [0.0, 0.0, 8.0]]},
          "aero": {"member": "wing", "chord": 1.0, "reference_axis_chord": 0.25, "density": 1.225, "strip": _strip(),
@@ -236,6 +236,46 @@ def test_nonlinear_rudder_doublet_excites_the_dutch_roll_at_its_linear_frequency
     _check_dutch_roll(*_rudder_doublet(nonlinear=True))
 
 
+@pytest.fixture(scope="module")
+def flexible_tail():
+    """The stiffened aircraft with the tail plane and fin as flexible members (attached; their
+    sections x 1e4 like the wing's) instead of `rigid`: its eigenvalues and labelled modes."""
+    ff, trim = _trimmed(conventional_aircraft(rigid_tail=False))
+    system = ff.linearise(trim.state)
+    _, phugoid, short = ff.flight_modes(system, max_frequency=50.0)
+    return system.eigen(vectors=False)[0], {"phugoid": phugoid, "short_period": short, **ff.lateral_modes}
+
+
+@pytest.mark.parametrize("mode", ["phugoid", "short_period", "roll", "spiral", "dutch_roll"])
+def test_rigid_limit_with_flexible_tail_plane_and_fin_stiffened(independent, flexible_tail, mode):
+    """The five classical modes are eigenvalues of the aircraft with flexible (stiffened) tail
+    plane and fin within 1 % (the joints' turning under the loads acts on their attached root
+    nodes only). Measured: at most 0.2 % (the spiral). The nearest eigenvalue: see the label test."""
+    eigenvalues, _ = flexible_tail
+    expected = independent["modes"][mode]
+    assert np.min(np.abs(eigenvalues - expected)) / abs(expected) < 0.01
+
+
+NEUTRAL_MISS = ("with a flexible tail plane and fin the neutral lateral motions (side translation and heading) leave a "
+                "spurious oscillation at |lambda| = 1.02e-3 1/s (finite differences of the linearisation), just above "
+                "the 1e-3 neutral threshold of FreeFlight.flight_modes: it is labelled dutch_roll")
+
+
+@pytest.mark.xfail(strict=True, reason=NEUTRAL_MISS)
+def test_flexible_tail_dutch_roll_label(independent, flexible_tail):
+    _, modes = flexible_tail
+    expected = independent["modes"]["dutch_roll"]
+    assert abs(modes["dutch_roll"].eigenvalue - expected) / abs(expected) < 0.01
+
+
+def test_flexible_tail_labels_of_the_other_modes(independent, flexible_tail):
+    # regression beside the xfail above: phugoid, short period, roll and spiral are labelled right
+    _, modes = flexible_tail
+    for name in ("phugoid", "short_period", "roll", "spiral"):
+        expected = independent["modes"][name]
+        assert abs(modes[name].eigenvalue - expected) / abs(expected) < 0.01, name
+
+
 def test_drag_point_on_the_tail_plane_adds_its_drag_to_the_trim_thrust(stiffened):
     """A drag point (0.1 m^2, cd 1) at the tail plane's middle node: the rigid-limit trim thrust
     grows by about 1/2 rho V^2 S cd = 24.5 N (the closed form; the re-trimmed elevator and alpha
@@ -305,6 +345,37 @@ def test_trim_again_after_enable_unsteady():
     x = ff.coupling.aero_states()
     assert np.abs(x).max() > 0
     assert np.abs(ff.coupling.aero_state_rates()).max() < 1e-12 * np.abs(x).max() * np.abs(ff.coupling.ss.A).max()
+
+
+def test_vlm_rigid_limit_trim_equals_the_aero_steady_lattice():
+    """The VLM variant in the rigid limit (no profile drag, the thrust line through the centre of
+    mass) against the aero package's steady lattice of the same surfaces built here from the case's
+    numbers (independent_strip_aircraft.member_axis stations, 4 chordwise panels, the elevator a
+    lattice control surface aft of 75 % chord) trimmed by independent_rigid_aircraft.
+    trim_level_flight (lift = weight, zero pitching moment about the centre of mass). Measured:
+    alpha 2.5e-4, elevator 3.8e-4 relative (the thrust's component normal to the flight path, left out
+    by the independent trim, and the stiffened wing's bending); tolerance 2e-3."""
+    from aero.lattice import ControlSurface, build_lattice_from_sections
+    from independent_rigid_aircraft import trim_level_flight
+    from independent_strip_aircraft import member_axis
+    raw = conventional_aircraft(downwash=0.0)
+    for strip in [raw["aero"]["strip"]] + [t["strip"] for t in raw["aero"]["surfaces"].values()]:
+        strip["cd0"] = 0.0
+    ac = StripAircraft(raw)
+    # the fuselage's y_S is +z_G: the propeller's offset puts the thrust line at the centre of mass
+    raw["flight"]["propulsors"][0]["offset_S"] = [0.0, float(ac.r_cm[2]), 0.0]
+    ff, trim = _trimmed(raw, kind="vlm")
+    surfaces = [(raw["aero"]["member"], raw["aero"]["chord"])] + [(t["member"], t["chord"])
+                                                                   for t in raw["aero"]["surfaces"].values()]
+    stations = [member_axis(raw["members"][m]) for m, _ in surfaces]
+    lattice = build_lattice_from_sections(
+        [n for n, _ in stations], [-C[:, :, 1] for _, C in stations], [C[:, :, 2] for _, C in stations],
+        [np.full(len(n), c) for (n, _), (_, c) in zip(stations, surfaces)], [np.full(len(n), 0.25) for n, _ in stations],
+        4, tip_inset=0.25, name=[m for m, _ in surfaces],
+        control_surfaces=[ControlSurface("elevator", 0.75, (0, 6), surface=1)])
+    alpha, elevator, _ = trim_level_flight(lattice, ac.r_cm, ac.mass, SPEED, 1.225, "elevator", g=GRAVITY)
+    assert trim.alpha == pytest.approx(alpha, rel=2e-3)
+    assert trim.controls["elevator"] == pytest.approx(elevator, rel=2e-3)
 
 
 def _error(raw):

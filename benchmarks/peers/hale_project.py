@@ -16,10 +16,11 @@ unsteady lattice (FreeFlight.linearise) and labels its roots twice:
 
 Variants: 'sharpy_mesh' (the [aero] member at 6 elements: SHARPy's 33 nodes, its lattice, 8 + 8
 spanwise panels on the wing, 4 on each tail-plane half and the fin), 'case_mesh' (the case's
-24 + 8 elements per wing half, the lattice 4 x finer spanwise), 'sharpy_mesh_long_wake' (as
+24 + 8 elements per wing half, the lattice 4 x finer spanwise: far costlier, not run
+for the docs), 'sharpy_mesh_long_wake' (as
 'sharpy_mesh' with a 100-chord wake, trim and linearisation), 'sharpy_mesh_M8' (8 chordwise
-panels, as SHARPy's --chordwise 8 run), 'sharpy_mesh_stiff' (every stiffness x 100, wing bending 10 x
-faster: nearly rigid for the flight modes below 5 rad/s).
+panels, as SHARPy's --chordwise 8 run), 'sharpy_mesh_stiff' (every stiffness x 100: the static solutions
+of its trim do not converge today, nor at x 1e3 or x 1e4).
 Writes <out>/hale_project.json (every variant, wall times, SHARPy's numbers beside them).
 """
 import argparse

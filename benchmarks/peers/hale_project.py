@@ -19,8 +19,9 @@ spanwise panels on the wing, 4 on each tail-plane half and the fin), 'case_mesh'
 24 + 8 elements per wing half, the lattice 4 x finer spanwise: far costlier, not run
 for the docs), 'sharpy_mesh_long_wake' (as
 'sharpy_mesh' with a 100-chord wake, trim and linearisation), 'sharpy_mesh_M8' (8 chordwise
-panels, as SHARPy's --chordwise 8 run), 'sharpy_mesh_stiff' (every stiffness x 100: the static solutions
-of its trim do not converge today, nor at x 1e3 or x 1e4).
+panels, as SHARPy's --chordwise 8 run), 'sharpy_mesh_stiff' (every stiffness x 100: the first static
+solution of its trim fails today, with the same residual at x 10, x 1e3 and x 1e4: not a
+conditioning limit, not investigated).
 Writes <out>/hale_project.json (every variant, wall times, SHARPy's numbers beside them).
 """
 import argparse
@@ -47,8 +48,7 @@ SHARPY_M8 = HERE / "results" / "hale_aircraft_x1_M8_w40.json"
 MODE_NAMES = ("phugoid", "short_period", "roll", "spiral", "dutch_roll")
 #: element count of the [aero] member (right_wing) giving SHARPy's 33 nodes (6 node intervals of 2 m)
 SHARPY_ELEMENTS = 6
-#: stiffness factor of the stiffened variant (SHARPy's rigid limit is x 1e4; here the static solves
-#: of the trim do not converge at 1e3 or 1e4: EA reaches 1.5e10 N on the wing)
+#: stiffness factor of the stiffened variant (SHARPy's rigid limit is x 1e4; see the module docstring)
 STIFF_FACTOR = 1e2
 #: the neutral roots (positions, heading) are zero analytically; the finite-difference Jacobians of
 #: the rebuilt lattice leave them below this: the heading root at -0.0043 rad/s (4 chordwise panels)

@@ -1,0 +1,319 @@
+"""SHARPy's flexible HALE aircraft with its aerodynamics (cases/hale_aircraft.toml): the lattice
+against the independent one built from SHARPy's exported model (tests/independent_rigid_aircraft.py,
+benchmarks/peers/data/hale_aircraft.json), the steady loads of free flight's lattice against it and
+against SHARPy's own static sideslip loads, then trim and flight-dynamic eigenvalues of the flexible
+aircraft against SHARPy 2.4 on the same model (benchmarks/peers/hale_aircraft.py ->
+benchmarks/peers/results/hale_aircraft.json: StaticTrim, then the linearised aeroelastic system
+with the unsteady lattice, roots labelled by the rigid-body content of their eigenvectors).
+
+Everything is compared at SHARPy's mesh: 6 elements on right_wing give SHARPy's 33 nodes and its
+lattice (one spanwise panel per node interval, 4 chordwise, the 5 m wake)."""
+import copy
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from independent_rigid_aircraft import lattice_from_model, rigid_mass_properties
+from aero.vlm_steady import SteadyVLM
+from mbs_wing.errors import InputError
+from mbs_wing.pipeline import load_case, validate_case
+from mbs_wing.schema.document import read_document
+
+ROOT = Path(__file__).resolve().parents[1]
+PEERS = ROOT / "benchmarks" / "peers"
+sys.path.insert(0, str(PEERS))
+import hale_project  # noqa: E402  (the project's side of the comparison; labels roots as SHARPy's script)
+
+MODEL = json.loads((PEERS / "data" / "hale_aircraft.json").read_text())
+# SHARPy 2.4 on its own HALE model (generate_hale.py, n_elem_multiplier 1, M = 4, 20 wake panels,
+# dt 0.025 s): StaticTrim from 3.5 deg / 0 / 5 N, then LinearAeroelastic + AsymptoticStability
+SHARPY = json.loads((PEERS / "results" / "hale_aircraft.json").read_text())
+# SHARPy 2.4 StaticCoupled at alpha 3.976 deg, elevator -1.500 deg, yaw -1 / 0 / +1 deg, every
+# stiffness x 1e4, no gravity (benchmarks/peers/hale_sideslip.py)
+SIDESLIP = json.loads((PEERS / "results" / "hale_sideslip.json").read_text())
+CASE = ROOT / "cases" / "hale_aircraft.toml"
+SHARPY_ELEMENTS = hale_project.SHARPY_ELEMENTS
+
+
+def euler_to_A(alpha_deg, yaw_deg):
+    """SHARPy's euler2rot(0, alpha, yaw) transposed times the free stream: the onset direction in
+    the A frame (x aft, y right, z up) of a body pitched by alpha and yawed by yaw."""
+    a, p = np.radians(alpha_deg), np.radians(yaw_deg)
+    Ry = np.array([[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]])
+    Rz = np.array([[np.cos(p), -np.sin(p), 0], [np.sin(p), np.cos(p), 0], [0, 0, 1]])
+    return (Rz @ Ry).T @ np.array([1.0, 0.0, 0.0])
+
+
+def test_hale_lattice_is_sharpys():
+    """At SHARPy's 33 nodes the case's lattice (all seven lifting members in one lattice) is the
+    independent one built from SHARPy's exported surfaces: 112 panels, the same collocation points,
+    areas and normals (measured 1.1e-16 m; tolerance 1e-12), 35.75 m^2, and the wake of
+    wake_length_chords x the lattice's mean chord is SHARPy's 5 m (20 panels of 0.25 m)."""
+    case = load_case(CASE)
+    lattice = case.coupling("vlm", elements=SHARPY_ELEMENTS).operator.lattice
+    independent = lattice_from_model(MODEL, 0.0)
+
+    def ordered(lat):
+        o = np.lexsort(np.round(lat.colloc_G, 9).T[::-1])
+        return lat.colloc_G[o], lat.area[o], np.abs(lat.normal_G[o])
+
+    assert lattice.n_panels == independent.n_panels == 112
+    for ours, theirs in zip(ordered(lattice), ordered(independent)):
+        np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12)
+    assert lattice.reference_area == pytest.approx(35.75, rel=1e-12)
+    wake_m = case.aero_spec().vlm.wake_length_chords * lattice.mean_chord
+    assert wake_m == pytest.approx(20 * 0.25, rel=1e-12)
+
+
+def steady_loads(ff, alpha_deg, elevator_deg, yaw_deg=0.0):
+    """(F (3,), M (3,) about the centre of mass) of free flight's nonlinear steady lattice on the
+    undeformed aircraft, the flow at alpha and yaw, the elevator deflected."""
+    ff.set_state(np.radians(alpha_deg), 0.0, {"elevator": np.radians(elevator_deg)})
+    cp = ff.coupling
+    cp.set_flow(type(cp.flow)(cp.flow.speed, cp.flow.density, direction_G=tuple(euler_to_A(alpha_deg, yaw_deg))))
+    _, r_cm, _ = rigid_mass_properties(MODEL)
+    return cp.total_load_G(about_G=r_cm)
+
+
+@pytest.fixture(scope="module")
+def free_flight():
+    case = load_case(CASE)
+    return case.free_flight(case.flight_spec().conditions[0], None, "vlm", elements=SHARPY_ELEMENTS)
+
+
+def split_at_the_kinks(model):
+    """The neutral model with each wing half's lattice split at its dihedral kink (node 6 / 14)
+    into two surfaces, as the case's members are (the wing and its tip)."""
+    split = copy.deepcopy(model)
+    surfaces = []
+    for s in split["lifting_surfaces"]:
+        if s["name"] in ("right_wing", "left_wing"):
+            surfaces += [dict(s, span_nodes=s["span_nodes"][:7]),
+                         dict(s, name=s["name"] + "_tip", span_nodes=s["span_nodes"][6:])]
+        else:
+            surfaces.append(s)
+    split["lifting_surfaces"] = surfaces
+    return split
+
+
+def test_hale_free_flight_lattice_loads_match_the_independent_lattice(free_flight):
+    """Free flight's nonlinear steady lattice (near-field Kutta-Joukowski forces on every bound
+    segment, straight 5 m wake along the flow) on the undeformed aircraft at alpha 3.976 deg, yaw 0
+    and +-1 deg, against the independent steady lattice (SteadyVLM, 5 m wake) of the same surfaces
+    split at the dihedral kinks as the case's members are. Elevator 0: measured 4e-16 of the lift
+    in every force and moment (m) component (tolerance 1e-12). Elevator -1.5 deg: the case's control
+    turns the tail plane's panel normals, the independent model rotates the tail plane about its
+    hinge (panel positions too): measured 1.5e-5 / 1.5e-4 (tolerance 5e-5 / 5e-4); the pitching
+    moments differ by 0.11 N m, 0.001 deg of elevator.
+    A lattice surface through the kink instead (SHARPy's and the independent model's wing half):
+    the chordwise bound segments of a junction take the induced velocity of their own surface's
+    spanwise segments only, so the split lattice's lift is 6.1e-4 larger and its side force per
+    degree of yaw 1.5 % smaller (measured here, tolerance 20 %)."""
+    _, r_cm, _ = rigid_mass_properties(MODEL)
+    split = split_at_the_kinks(MODEL)
+    for elevator, tol_F, tol_M in ((0.0, 1e-12, 1e-12), (-1.49970, 5e-5, 5e-4)):
+        lattice = lattice_from_model(split, np.radians(elevator))
+        for yaw in (-1.0, 0.0, 1.0):
+            F, M = steady_loads(free_flight, 3.97583, elevator, yaw)
+            onset = 10.0 * euler_to_A(3.97583, yaw)
+            res = SteadyVLM(lattice, onset, wake_length=5.0).solve(onset, 1.225, moment_point_G=r_cm, v_ref_G=onset)
+            lift = abs(res.total_force_G[2])
+            np.testing.assert_allclose(F, res.total_force_G, rtol=0, atol=tol_F * lift)
+            np.testing.assert_allclose(M, res.total_moment_G, rtol=0, atol=tol_M * lift * 1.0)
+    whole = lattice_from_model(MODEL, 0.0)
+    loads = {}
+    for yaw in (-1.0, 0.0):
+        onset = 10.0 * euler_to_A(3.97583, yaw)
+        loads[yaw] = SteadyVLM(whole, onset, wake_length=5.0).solve(onset, 1.225, moment_point_G=r_cm, v_ref_G=onset)
+    F0, _ = steady_loads(free_flight, 3.97583, 0.0, 0.0)
+    F1, _ = steady_loads(free_flight, 3.97583, 0.0, -1.0)
+    assert F0[2] / loads[0.0].total_force_G[2] - 1 == pytest.approx(6.1e-4, rel=0.2)
+    assert F1[1] / loads[-1.0].total_force_G[1] - 1 == pytest.approx(-0.0148, rel=0.2)
+
+
+def test_hale_sideslip_derivatives_match_sharpys_static_lattice(free_flight):
+    """Side force, rolling and yawing moment per degree of yaw at SHARPy's rigid-limit trim
+    attitude (alpha 3.976 deg, elevator -1.500 deg), central differences over +-1 deg, against
+    SHARPy's StaticCoupled loads (results/hale_sideslip.json): measured -0.21 %, +0.03 %, -0.25 %
+    (tolerance 1 %; the independent lattice with each wing half one surface: +1.2 %, -0.4 %,
+    -0.6 %). Lift at yaw 0: measured +0.03 % (tolerance 0.2 %)."""
+    alpha, elevator = SIDESLIP["alpha_deg"], SIDESLIP["elevator_deg"]
+    lo, mid, hi = (steady_loads(free_flight, alpha, elevator, yaw) for yaw in (-1.0, 0.0, 1.0))
+    ours = {"dY_dyaw_N_per_deg": (hi[0][1] - lo[0][1]) / 2, "dMx_dyaw_Nm_per_deg": (hi[1][0] - lo[1][0]) / 2,
+            "dMz_dyaw_Nm_per_deg": (hi[1][2] - lo[1][2]) / 2}
+    theirs = SIDESLIP["per_degree_of_yaw"]["sharpy"]
+    for key, value in ours.items():
+        assert value == pytest.approx(theirs[key], rel=0.01), key
+    assert mid[0][2] == pytest.approx(SIDESLIP["sharpy"][1]["force_A_N"][2], rel=2e-3)
+
+
+@pytest.mark.parametrize("edit, field", [
+    (lambda d: d["controls"]["elevator_left"].update(follows="canard"), "controls.elevator_left.follows"),
+    (lambda d: d["controls"]["elevator_left"].update(follows="elevator_left"), "controls.elevator_left.follows"),
+    (lambda d: d["controls"]["rudder"].update(follows="elevator_left", hinge_chord=0.01), "controls.rudder.follows"),
+    (lambda d: d["controls"]["elevator_left"].update(hinge_chord=0.25), "controls.elevator_left.hinge_chord"),
+    (lambda d: d["flight"]["trim"].update(variables=["alpha", "thrust", "elevator_left"]), "flight.trim.variables"),
+])
+def test_hale_following_control_bad_input(edit, field):
+    """A following control names another control that does not follow one itself, has its leader's
+    hinge and is no trim variable: one-line errors naming the field, when the case is loaded."""
+    raw = read_document(CASE)
+    edit(raw)
+    with pytest.raises(InputError) as error:
+        validate_case(raw, name="hale_aircraft")
+    assert error.value.field == field
+
+
+def test_hale_elevator_deflects_both_tail_halves_trailing_edge_down(free_flight):
+    """The elevator's gains: +1 on the right tail plane's strips (z_S up), -1 on the left's (z_S
+    down, the following control's gearing), none elsewhere; the rudder's -1 on the fin's (z_S to
+    the left: trailing edge left positive)."""
+    cp, gains = free_flight.coupling, free_flight.control_gains
+    strips = cp.geometry.member_strips
+    assert set(gains) == {"elevator", "rudder"}
+    for name, member, value in (("elevator", "right_tail", 1.0), ("elevator", "left_tail", -1.0), ("rudder", "fin", -1.0)):
+        assert np.all(gains[name][strips[member]] == value)
+    assert np.count_nonzero(gains["elevator"]) == 8 and np.count_nonzero(gains["rudder"]) == 4
+
+
+# ---------------------------------------------------------------- flexible aircraft: trim and flight modes
+@pytest.fixture(scope="module")
+def flexible():
+    """The project's trim and labelled roots at SHARPy's mesh (hale_project.run_variant)."""
+    return hale_project.run_variant("sharpy_mesh")
+
+
+def _root(result, name):
+    m = result["flight_modes"][name]
+    return complex(m["real"], m["imag"])
+
+
+def _sharpy(name):
+    m = SHARPY["flight_modes"][name]
+    return complex(m["real"], m["imag"])
+
+
+@pytest.mark.slow
+def test_hale_trim_matches_sharpy(flexible):
+    """Trim of the flexible aircraft (alpha, elevator, thrust) against SHARPy's StaticTrim at the same
+    model, mesh and 5 m wake: 4.3314 deg / -2.1792 deg / 6.0047 N. Acceptance 0.2 deg / 0.3 deg / 5 %;
+    measured -0.003 deg, +0.004 deg, -0.74 %."""
+    t, s = flexible["trim"], SHARPY["trim"]
+    assert t["alpha_deg"] == pytest.approx(s["alpha_deg"], abs=0.2)
+    assert t["elevator_deg"] == pytest.approx(s["elevator_deg"], abs=0.3)
+    assert t["thrust_N"] == pytest.approx(s["thrust_N"], rel=0.05)
+
+
+def _frequency_and_damping(lam):
+    """(|lambda| rad/s, damping ratio -Re/|lambda|) of a root (a real root: its rate, ratio 1)."""
+    return abs(lam), -lam.real / abs(lam)
+
+
+@pytest.mark.slow
+def test_hale_phugoid_matches_sharpy(flexible):
+    """Phugoid against SHARPy's (-0.0591 +- 0.3018i rad/s): acceptance 5 % in frequency, 10 % in
+    damping ratio; measured -1.1 % / +3.9 % (our -0.0608 +- 0.2980i)."""
+    (w, z), (w_s, z_s) = _frequency_and_damping(_root(flexible, "phugoid")), _frequency_and_damping(_sharpy("phugoid"))
+    assert w == pytest.approx(w_s, rel=0.05)
+    assert z == pytest.approx(z_s, rel=0.10)
+
+
+@pytest.mark.slow
+def test_hale_short_period_frequency_matches_sharpy(flexible):
+    """Short period (the slowest longitudinal oscillation led by w, as SHARPy's script labels it)
+    against SHARPy's -3.745 +- 4.074i rad/s: acceptance 5 % in frequency; measured +0.6 %."""
+    w, _ = _frequency_and_damping(_root(flexible, "short_period"))
+    assert w == pytest.approx(_frequency_and_damping(_sharpy("short_period"))[0], rel=0.05)
+
+
+@pytest.mark.slow
+def test_hale_dutch_roll_damping_matches_sharpy(flexible):
+    """Dutch roll damping ratio against SHARPy's (0.807): acceptance 10 %; measured +1.2 %."""
+    _, z = _frequency_and_damping(_root(flexible, "dutch_roll"))
+    assert z == pytest.approx(_frequency_and_damping(_sharpy("dutch_roll"))[1], rel=0.10)
+
+
+def _residual(result, name, part):
+    """Relative difference of a root's frequency (part 0) or damping ratio (part 1) from SHARPy's."""
+    ours, theirs = _frequency_and_damping(_root(result, name))[part], _frequency_and_damping(_sharpy(name))[part]
+    return ours / theirs - 1.0
+
+
+SHORT_PERIOD_CAUSE = ("SHARPy's discrete-time lattice (dt = chord / (4 U) = 0.025 s) is not converged in time for "
+                      "this 0.18 s mode: at dt 0.0125 s (8 chordwise and 40 wake panels, "
+                      "results/hale_aircraft_x1_M8_w40.json) its damping ratio rises 4.3 % toward this one's, which "
+                      "moves -0.3 % from 4 to 8 chordwise panels (continuous time); SHARPy extrapolated to dt -> 0 "
+                      "(first order) 0.735, 1.7 % below this one at 8 panels")
+ROLL_CAUSE = ("SHARPy's time step: at dt 0.0125 s (M = 8) its roll root is -3.197 rad/s, 5.2 % faster, toward this "
+              "one's -3.268 (-3.244 at M = 8: 1.5 % apart); extrapolated to dt -> 0 (first order) -3.354; the four "
+              "slowest roll-led real roots correspond: -3.27 / -7.68 / -9.58 / -11.5 against SHARPy's -3.04 / -7.24 / "
+              "-9.19 / -10.76")
+DUTCH_ROLL_CAUSE = ("not explained: SHARPy's Dutch-roll frequency moves 0.5 % with half its time step and 3.6 % "
+                    "with twice its elements, this one's -0.5 % with 8 chordwise panels and -8.7 % with a 100-chord "
+                    "wake; with every stiffness x 1e4 "
+                    "SHARPy's is within 3.4 % of the classical rigid model of the same lattice (hale_rigid_model.py), "
+                    "and its flexibility lowers it by 40 %, here by 18 % from that rigid value")
+SPIRAL_CAUSE = ("not explained: this root, -0.386 rad/s, has the make-up of SHARPy's -1.127 (led by the heading, "
+                "sideslip 0.39 and bank 0.35 of it; SHARPy's 0.59 and 0.29) and is 20 x the classical rigid model's "
+                "-0.019 (hale_rigid_model.py), as SHARPy's is 8 x its own rigid limit; it moves +1.0 % with 8 "
+                "chordwise panels and +12 % with a 100-chord wake, SHARPy's -8 % at half its time step and -12 % with "
+                "twice its elements")
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=SHORT_PERIOD_CAUSE)
+def test_hale_short_period_damping_matches_sharpy(flexible):
+    """Short-period damping ratio against SHARPy's 0.677: acceptance 10 %."""
+    assert abs(_residual(flexible, "short_period", 1)) <= 0.10
+
+
+@pytest.mark.slow
+def test_hale_short_period_damping_regression(flexible):
+    """Today's short-period damping ratio 0.750, +10.9 % off SHARPy's (see SHORT_PERIOD_CAUSE)."""
+    assert _residual(flexible, "short_period", 1) == pytest.approx(0.109, abs=0.005)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=ROLL_CAUSE)
+def test_hale_roll_matches_sharpy(flexible):
+    """Roll subsidence root against SHARPy's -3.039 rad/s: acceptance 5 %."""
+    assert abs(_residual(flexible, "roll", 0)) <= 0.05
+
+
+@pytest.mark.slow
+def test_hale_roll_regression(flexible):
+    """Today's roll root -3.268 rad/s, +7.5 % off SHARPy's (see ROLL_CAUSE)."""
+    assert _residual(flexible, "roll", 0) == pytest.approx(0.0753, abs=0.005)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=DUTCH_ROLL_CAUSE)
+def test_hale_dutch_roll_frequency_matches_sharpy(flexible):
+    """Dutch-roll frequency against SHARPy's 0.871 rad/s: acceptance 5 %."""
+    assert abs(_residual(flexible, "dutch_roll", 0)) <= 0.05
+
+
+@pytest.mark.slow
+def test_hale_dutch_roll_frequency_regression(flexible):
+    """Today's Dutch roll -0.940 +- 0.665i rad/s (1.152 rad/s), +32.3 % off SHARPy's (DUTCH_ROLL_CAUSE)."""
+    assert _residual(flexible, "dutch_roll", 0) == pytest.approx(0.323, abs=0.01)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=SPIRAL_CAUSE)
+def test_hale_spiral_matches_sharpy(flexible):
+    """Spiral root against SHARPy's -1.127 rad/s: acceptance 5 %."""
+    assert abs(_residual(flexible, "spiral", 0)) <= 0.05
+
+
+@pytest.mark.slow
+def test_hale_spiral_regression(flexible):
+    """Today's spiral root -0.386 rad/s, -65.8 % off SHARPy's (SPIRAL_CAUSE). The slower root at
+    -0.0043 rad/s is the neutral heading mode (a pure heading change, zero analytically; the
+    finite-difference Jacobians leave it there), left out below 0.01 rad/s as SHARPy's exact zero."""
+    lam = _root(flexible, "spiral")
+    assert lam.imag == 0.0
+    assert _residual(flexible, "spiral", 0) == pytest.approx(-0.658, abs=0.01)

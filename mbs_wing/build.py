@@ -287,17 +287,10 @@ def _undamped_section(t, where):
 
 
 def stiffened(section, factor):
-    """Section with torsion and bending stiffness (and their couplings) multiplied by factor, capped
-    at the axial/shear stiffness so the beam stays well conditioned (rigid-aircraft comparison):
-    with the whole section x 1e4 the tangent (1e13 N/m) leaves round-off in the rigid-body columns
-    that moved a joined aircraft's spiral by 16 %."""
-    K = section.stiffness.copy()
-    cap = np.min(np.diag(K)[:3])
-    f = min(factor, cap / np.max(np.diag(K)[3:]))
-    K[3:, 3:] *= f
-    K[:3, 3:] *= np.sqrt(f)
-    K[3:, :3] *= np.sqrt(f)
-    return replace(section, stiffness=K)
+    """Section with its whole stiffness (axial, shear, torsion, bending and their couplings)
+    multiplied by factor (rigid-aircraft comparison): the ratios of its stiffnesses, and so the
+    conditioning of the beam, stay those of the section."""
+    return replace(section, stiffness=section.stiffness * factor)
 
 
 # ---------------------------------------------------------------------------------- the case

@@ -132,12 +132,11 @@ def test_independent_and_stiffened_vlm_trims_agree(independent, stiffened):
 
 # The project's quasi-steady linearisation (CoupledLinearSystem.quasi_steady: the nonlinear steady
 # lattice's derivatives, no wake states) against the independent stability-derivative model
-# (acceptance: within 1 %). Measured at stiffness x 1e4 (bending and torsion; build.stiffened caps
-# the factor at the axial stiffness, x 1e3 on this wing): phugoid (two real roots, 0.104 and
-# -0.273 1/s: the aircraft is nearly neutral in pitch, M_w = 1.5 N s/m) 1.3e-3, short period (two
-# real roots, -4.30 and -10.17 1/s) 5.3e-4, roll subsidence 1.1e-4, spiral 2.1e-5, Dutch roll
-# 3.1e-4: the stiffened wing's remaining elasticity; tolerances a few times those.
-TOLERANCE = {"phugoid": 4e-3, "short_period": 2e-3, "roll": 4e-4, "spiral": 2e-4, "dutch_roll": 1e-3}
+# (acceptance: within 1 %). Measured at stiffness x 1e4: phugoid (two real roots, 0.104 and
+# -0.273 1/s: the aircraft is nearly neutral in pitch, M_w = 1.5 N s/m) 1.9e-4, short period (two
+# real roots, -4.30 and -10.17 1/s) 5.3e-5, roll subsidence 1.3e-5, spiral 2.0e-3, Dutch roll
+# 5.1e-4; tolerances a few times those.
+TOLERANCE = {"phugoid": 1e-3, "short_period": 3e-4, "roll": 1e-4, "spiral": 5e-3, "dutch_roll": 2e-3}
 
 
 @pytest.mark.parametrize("mode", list(TOLERANCE))

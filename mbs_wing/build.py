@@ -285,15 +285,10 @@ def _undamped_section(t, where):
 
 
 def stiffened(section, factor):
-    """Section with torsion and bending stiffness (and their couplings) multiplied by factor, capped
-    at the axial/shear stiffness so the beam stays well conditioned (rigid-aircraft comparison)."""
-    K = section.stiffness.copy()
-    cap = np.min(np.diag(K)[:3])
-    f = min(factor, cap / np.max(np.diag(K)[3:]))
-    K[3:, 3:] *= f
-    K[:3, 3:] *= np.sqrt(f)
-    K[3:, :3] *= np.sqrt(f)
-    return replace(section, stiffness=K)
+    """Section with its whole stiffness (axial, shear, torsion, bending and their couplings)
+    multiplied by factor (rigid-aircraft comparison): the ratios of its stiffnesses, and so the
+    conditioning of the beam, stay those of the section."""
+    return replace(section, stiffness=section.stiffness * factor)
 
 
 # ---------------------------------------------------------------------------------- the case

@@ -161,7 +161,9 @@ def independent():
     lon, lat, _, _ = VLMRigidAircraft.derivatives(ac, rel_step=1e-5, length=span)
     J_B = R_GB.T @ ac.J_G @ R_GB
     Ix, Iy, Iz, Izx = stability_axes_inertia(J_B, alpha0)
-    rigid = RigidAircraft(mass=ac.mass, Ix=Ix, Iy=Iy, Iz=Iz, Izx=Izx, u0=u0, theta0=alpha0, g=g)
+    # theta0: the pitch of the stability axes (x_S along the flight path) above the horizon, the
+    # flight-path angle: 0 in level flight (not the body's pitch attitude alpha0)
+    rigid = RigidAircraft(mass=ac.mass, Ix=Ix, Iy=Iy, Iz=Iz, Izx=Izx, u0=u0, theta0=0.0, g=g)
     modes = longitudinal_modes(longitudinal_matrix(rigid, lon))
     modes.update(lateral_modes(lateral_matrix(rigid, lat)))
     return {"alpha": alpha0, "flap": flap, "thrust": thrust,
@@ -182,7 +184,7 @@ def stiffened():
 def _error(independent, stiffened, mode):
     lam = independent["modes"][mode]
     if mode == "short_period":
-        # overdamped: two real roots (-11.35 and -0.71 1/s). The slower one has more forward speed
+        # overdamped: two real roots (-11.35 and -0.706 1/s). The slower one has more forward speed
         # than pitch / plunge in its kinetic energy, so mbs-wing labels no short period: compare
         # the nearest eigenvalues of the stiffened aircraft
         assert stiffened["modes"]["short_period"] is None
@@ -194,30 +196,25 @@ def _error(independent, stiffened, mode):
 
 
 def test_independent_and_stiffened_trims_agree(independent, stiffened):
-    # the stiffened wing still bends a little (tip 0.2 mm): measured alpha 3e-5, flap 4e-4, thrust 1e-4
+    # measured alpha 4e-5, flap 4e-4, thrust 1e-4 (the same at stiffness x 1e3: not the wing's
+    # bending, tip 0.02 mm at x 1e4)
     t = stiffened["trim"]
     assert t["alpha"] == pytest.approx(independent["alpha"], rel=2e-3)
     assert t["flap"] == pytest.approx(independent["flap"], rel=2e-3)
     assert t["thrust"] == pytest.approx(independent["thrust"], rel=2e-3)
 
 
-@pytest.mark.parametrize("mode", ["short_period", "roll", "spiral", "dutch_roll"])
+# measured errors at stiffness x 1e4 (x 1e3 in brackets): phugoid 0.19 % (0.02 %), short period
+# (the worse of its two real roots) 0.10 % (0.01 %), roll subsidence 0.017 % (0.014 %), spiral
+# 0.009 % (0.04 %), Dutch roll 0.0008 % (0.003 %). The spiral and the Dutch roll converge with the
+# stiffness (the elastic wing's share); the phugoid and the short period grow with it: the floor
+# of the round-off of the structural tangent's rigid-body columns (machine epsilon x the largest
+# element stiffness), about 1e-3 at x 1e4. Tolerances a few times those, the phugoid at the
+# acceptance value (1 %).
+TOLERANCE = {"phugoid": 0.01, "short_period": 5e-3, "roll": 1e-3, "spiral": 1e-3, "dutch_roll": 1e-4}
+
+
+@pytest.mark.parametrize("mode", list(TOLERANCE))
 def test_rigid_limit_flight_modes_within_1_percent(independent, stiffened, mode):
-    # acceptance: within 1 % of the rigid-aircraft stability-derivative model. Measured: short
-    # period (two real roots) 0.003 % / 0.8 %, roll subsidence 0.015 %, spiral 0.5 %, Dutch roll 0.2 %
-    assert _error(independent, stiffened, mode) < 0.01
-
-
-PHUGOID_MISS = ("the rigid Helios phugoid (unstable, 0.164 + 0.442i 1/s) differs by 1.1 %: it is sensitive to the small "
-                "derivatives (dropping X_q alone moves it by 1.7 %), and the stiffened wing (factor capped at 1e3 by the "
-                "axial stiffness) still has a 43 rad/s first elastic mode")
-
-
-@pytest.mark.xfail(strict=True, reason=PHUGOID_MISS)
-def test_rigid_limit_phugoid_within_1_percent(independent, stiffened):
-    assert _error(independent, stiffened, "phugoid") < 0.01
-
-
-def test_rigid_limit_phugoid_regression(independent, stiffened):
-    # measured 1.1 % (0.1612 + 0.4464i against 0.1637 + 0.4417i); tolerance 2 %
-    assert _error(independent, stiffened, "phugoid") < 0.02
+    # acceptance: within 1 % of the rigid-aircraft stability-derivative model
+    assert _error(independent, stiffened, mode) < TOLERANCE[mode]

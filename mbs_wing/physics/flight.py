@@ -398,6 +398,29 @@ class FreeFlight:
                     R[idx[3:], j] = np.linalg.solve(rate, e)
         return R[system.structure.free]
 
+    def _eigen(self, system, R):
+        """system.eigen() in coordinates split into the exact rigid-body motions R and their
+        mass-orthogonal elastic complement N (q = R a + N e), with the columns of the rigid
+        translations exactly zero (uniform flow: no force depends on the position).
+
+        The structural tangent of a stiff wing is large (1e13 N/m for the full-span Helios with
+        the stiffness x 1e4) and its action on the rigid motions is a cancellation that its
+        round-off (machine epsilon x the largest entry) leaves at about 1e-2 N/m: in the nodal
+        coordinates the eigen-solver then moves the neutral translations to spurious slow modes
+        of 1e-3 1/s and the flight modes by up to 1 % with the shift. In the split coordinates the
+        translations are exact and the result does not depend on the shift; the round-off of the
+        tangent's rigid-body columns stays (see docs/full-span.md, rigid limit)."""
+        import scipy.linalg as sl
+        n = system.n_q
+        na = system.A.shape[0] - 2 * n
+        M = system.E[n:2 * n, n:2 * n]
+        T = np.hstack([R, sl.null_space(R.T @ M)])
+        W = sl.block_diag(T, T, np.eye(na))
+        A, E = W.T @ system.A @ W, W.T @ system.E @ W
+        A[:, [0, 1] if self.symmetric else [0, 1, 3]] = 0.0      # translations (order of rigid_body_modes)
+        lam, Z = replace(system, A=A, E=E).eigen()
+        return lam, W @ Z
+
     def flight_modes(self, system, reference_length=1.0, max_frequency=None):
         """All eigenvalues (Im >= 0) with their rigid-body content, and the identified phugoid
         and short period (FlightMode or None).
@@ -416,9 +439,9 @@ class FreeFlight:
         lateral-directional and left out of the phugoid / short-period search; its roll
         subsidence, spiral and Dutch roll are in self.lateral_modes (see _lateral_modes; empty
         for a half model)."""
-        lam, Z = system.eigen()
         n = system.n_q
         R = self.rigid_body_modes(system)
+        lam, Z = self._eigen(system, R)
         M = system.E[n:2 * n, n:2 * n]
         MR = M @ R
         RMR = R.T @ MR

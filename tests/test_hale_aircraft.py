@@ -317,3 +317,44 @@ def test_hale_spiral_regression(flexible):
     lam = _root(flexible, "spiral")
     assert lam.imag == 0.0
     assert _residual(flexible, "spiral", 0) == pytest.approx(-0.658, abs=0.01)
+
+
+# ---------------------------------------------------------------- stiffened aircraft (the rigid limit)
+# The classical rigid-aircraft model of the same lattice (benchmarks/peers/hale_rigid_model.py: the
+# aero package's steady lattice from SHARPy's exported model, tests/independent_rigid_aircraft.py,
+# Etkin & Reid small-perturbation equations, 5 m wake)
+RIGID_MODEL = json.loads((PEERS / "results" / "hale_aircraft_rigid_model.json").read_text())["independent"]["wake_5m"]
+
+
+def test_stiffened_section_scales_every_stiffness_by_the_factor():
+    """stiffened(section, f) multiplies the whole section stiffness by f (closed form). The HALE's
+    sections have bending stiffness 40 x their axial / shear stiffness ratio allows under a cap at
+    the axial stiffness (EI_z 6e6 N m^2, GA 1.5e5 N): a cap there turned every factor into x 0.025,
+    a softened aircraft whose first static solve failed."""
+    from mbs_wing.build import laminates_from_data, section_from_table, stiffened
+    case = load_case(CASE)
+    for name, table in case.data["sections"].items():
+        section = section_from_table(table, name, laminates_from_data(case.data))
+        for factor in (10.0, 1e4):
+            np.testing.assert_array_equal(stiffened(section, factor).stiffness, factor * section.stiffness)
+
+
+@pytest.fixture(scope="module")
+def stiffened_trim():
+    case = load_case(CASE)
+    flight = case.flight_spec()
+    ff = case.free_flight(flight.conditions[0], 1e4, "vlm", elements=SHARPY_ELEMENTS)
+    return ff.trim(flight.trim)
+
+
+def test_hale_stiffened_free_flight_trims_as_the_classical_rigid_model(stiffened_trim):
+    """Free flight of the joined-member aircraft with every stiffness x 1e4 (wing, tips, fuselage,
+    fin and tail plane, the 50 kg point mass at the root) trims; angle of attack and elevator against
+    the classical rigid model of the same lattice (3.9795 deg, -1.5056 deg; its wing halves one
+    lattice surface through the dihedral kink, 6e-4 more lift than the case's split one, and an
+    all-moving elevator): measured -0.005 deg / +0.006 deg (tolerance 0.02 deg); the wing tip
+    deflects below 1 mm (the flexible aircraft's: metres)."""
+    trim = stiffened_trim
+    assert np.degrees(trim.alpha) == pytest.approx(RIGID_MODEL["alpha_deg"], abs=0.02)
+    assert np.degrees(trim.controls["elevator"]) == pytest.approx(RIGID_MODEL["elevator_deg"], abs=0.02)
+    assert 0.0 < max(abs(v) for v in trim.tip_deflection.values()) < 1e-3

@@ -19,9 +19,9 @@ spanwise panels on the wing, 4 on each tail-plane half and the fin), 'case_mesh'
 24 + 8 elements per wing half, the lattice 4 x finer spanwise: far costlier, not run
 for the docs), 'sharpy_mesh_long_wake' (as
 'sharpy_mesh' with a 100-chord wake, trim and linearisation), 'sharpy_mesh_M8' (8 chordwise
-panels, as SHARPy's --chordwise 8 run), 'sharpy_mesh_stiff' (every stiffness x 100: the first static
-solution of its trim fails today, with the same residual at x 10, x 1e3 and x 1e4: not a
-conditioning limit, not investigated).
+panels, as SHARPy's --chordwise 8 run), 'sharpy_mesh_stiff' (every stiffness x 1e4: the rigid limit, beside
+SHARPy's at x 1e4, results/hale_aircraft_stiffness10000.json, and the classical rigid model of
+hale_rigid_model.py, results/hale_aircraft_rigid_model.json).
 Writes <out>/hale_project.json (every variant, wall times, SHARPy's numbers beside them).
 """
 import argparse
@@ -49,7 +49,9 @@ MODE_NAMES = ("phugoid", "short_period", "roll", "spiral", "dutch_roll")
 #: element count of the [aero] member (right_wing) giving SHARPy's 33 nodes (6 node intervals of 2 m)
 SHARPY_ELEMENTS = 6
 #: stiffness factor of the stiffened variant (SHARPy's rigid limit is x 1e4; see the module docstring)
-STIFF_FACTOR = 1e2
+STIFF_FACTOR = 1e4
+#: members made rigid (`rigid = true`) in the 'sharpy_mesh_wing_flexible' variant: only the wing flexible
+RIGID_IN_WING_FLEXIBLE = ("fuselage", "fin", "right_tail", "left_tail")
 #: the neutral roots (positions, heading) are zero analytically; the finite-difference Jacobians of
 #: the rebuilt lattice leave them below this: the heading root at -0.0043 rad/s (4 chordwise panels)
 #: or -0.0021 +- 0.0010i (8), a pure heading change (no sideslip, rates below 1e-2 of it): SHARPy's
@@ -71,7 +73,12 @@ def variant_case(name):
         case = copy.copy(case)
         case.data = copy.deepcopy(case.data)
         case.data["aero"]["vlm"]["n_chordwise"] = 8
-    elif name not in ("sharpy_mesh", "sharpy_mesh_stiff"):
+    elif name == "sharpy_mesh_wing_flexible":
+        case = copy.copy(case)
+        case.data = copy.deepcopy(case.data)
+        for member in RIGID_IN_WING_FLEXIBLE:
+            case.data["members"][member]["rigid"] = True
+    elif name not in ("sharpy_mesh", "sharpy_mesh_stiff", "sharpy_mesh_stiff_qs"):
         raise SystemExit(f"unknown variant {name!r}")
     return case, SHARPY_ELEMENTS
 
@@ -97,8 +104,10 @@ def rigid_vector(ff, system, vector):
 
 
 def roots(ff, system, cutoff_rad_s=20.0):
-    """Roots below cutoff_rad_s (Im >= 0) with hale_aircraft.describe's rigid-body content."""
-    lam, Z = system.eigen()
+    """Roots below cutoff_rad_s (Im >= 0) with hale_aircraft.describe's rigid-body content, solved
+    in exact rigid-body / elastic coordinates (FreeFlight._eigen: at stiffness x 1e4 the nodal
+    coordinates leave the neutral heading and translations at spurious roots of 0.01 - 0.05 1/s)."""
+    lam, Z = ff._eigen(system, ff.rigid_body_modes(system))
     out = []
     for k in np.flatnonzero((np.abs(lam.imag) < cutoff_rad_s) & (np.abs(lam.real) < cutoff_rad_s)
                             & (lam.imag >= -1e-9)):
@@ -129,11 +138,13 @@ def run_variant(name):
     case, elements = variant_case(name)
     flight = case.flight_spec()
     t0 = time.perf_counter()
-    ff = case.free_flight(flight.conditions[0], STIFF_FACTOR if name.endswith("_stiff") else None, "vlm",
+    ff = case.free_flight(flight.conditions[0], STIFF_FACTOR if "_stiff" in name else None, "vlm",
                           elements=elements)
     trim = ff.trim(flight.trim)
     t_trim = time.perf_counter() - t0
     system = ff.linearise(trim.state)
+    if name.endswith("_qs"):
+        system = system.quasi_steady()
     t_lin = time.perf_counter() - t0
     found = [m for m in roots(ff, system) if m["wn_rad_s"] > NEUTRAL_RAD_S]
     labels, candidates = identify(found)
@@ -145,6 +156,7 @@ def run_variant(name):
             "trim": {"alpha_deg": float(np.degrees(trim.alpha)), "thrust_N": float(trim.thrust),
                      **{f"{k}_deg": float(np.degrees(v)) for k, v in trim.controls.items()},
                      "iterations": trim.iterations},
+            "tip_deflections_m": {k: float(v) for k, v in trim.tip_deflection.items()},
             "states": int(system.A.shape[0]),
             "flight_modes": {k: strip(v) for k, v in labels.items()},
             "candidates": {k: [strip(m) for m in v] for k, v in candidates.items()},

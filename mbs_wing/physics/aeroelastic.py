@@ -53,10 +53,30 @@ class CoupledLinearSystem:
     K_steady: np.ndarray = None
     D_steady: np.ndarray = None
     T_c: np.ndarray = None
+    nonlinear_steady: bool = False     # linearised with a nonlinear steady model (K_steady, D_steady hold all its loads)
 
     @property
     def n_q(self):
         return self.structure.M.shape[0]
+
+    def quasi_steady(self):
+        """The same system without the aerodynamic operator's unsteady increment over its steady
+        gain (no aerodynamic states, no apparent mass, no wake lag): M q_tt + (D + D_steady) q_t +
+        (K + K_steady) q = 0 with the structure's M, K, D, the quasi-steady linearisation of the
+        nonlinear steady loads (free flight; the classical stability-derivative model's
+        aerodynamics). Only for a system linearised with a nonlinear steady model."""
+        if not self.nonlinear_steady:
+            raise ValueError("quasi_steady needs a system linearised with a nonlinear steady model")
+        s = self.structure
+        n = s.M.shape[0]
+        A = np.zeros((2 * n, 2 * n))
+        E = np.zeros_like(A)
+        A[:n, n:] = np.eye(n)
+        A[n:, :n] = -(s.K + self.K_steady)
+        A[n:, n:] = -(s.D + self.D_steady)
+        E[:n, :n] = np.eye(n)
+        E[n:, n:] = s.M
+        return replace(self, A=A, E=E)
 
     def eigen(self, shift=0.1234, vectors=True):
         """Finite eigenvalues (k,) and eigenvectors (nz, k) of the coupled system.
@@ -272,7 +292,8 @@ def linearise_coupled(coupling, state=None, structure=None, flow=None, load_map=
         A[2 * n:, 2 * n:] = ss.A
         E[2 * n:, 2 * n:] = np.eye(na)
     return CoupledLinearSystem(A=A, E=E, structure=lin, T_q=T_q, T_v=T_v, G=G, y0=y0, speed=coupling.flow.speed,
-                               aero_geometry=coupling.aero_geometry, K_steady=K_qs, D_steady=D_qs, T_c=T_c)
+                               aero_geometry=coupling.aero_geometry, K_steady=K_qs, D_steady=D_qs, T_c=T_c,
+                               nonlinear_steady=coupling.steady_model is not None)
 
 
 def _kutta_joukowski_direction_derivatives(coupling, free, state, T_q, T_v, T_c, u0, y0):

@@ -21,8 +21,10 @@ STIFFNESS_FACTOR = 1e4
 
 
 def _section(mass_per_length, GJ, EI_flat, EI_chord, inertia_x):
-    # EA and GA far above the bending stiffness, so that the rigid limit's factor is not capped
-    return {"GJ": GJ, "EI_flat": EI_flat, "EI_chord": EI_chord, "EA": 1e10, "GA_chord": 1e10, "GA_flat": 1e10,
+    # EA and GA well above the bending stiffness (nearly inextensible members), not so far that the
+    # rigid limit (the whole section x STIFFNESS_FACTOR) drowns the slow modes in round-off: with
+    # 1e10 N the tangent's round-off moved the spiral from -0.0196 to -0.0030 1/s
+    return {"GJ": GJ, "EI_flat": EI_flat, "EI_chord": EI_chord, "EA": 1e8, "GA_chord": 1e8, "GA_flat": 1e8,
             "mass_per_length": mass_per_length, "inertia_x": inertia_x, "inertia_flat": 0.3 * inertia_x,
             "inertia_chord": 0.7 * inertia_x}
 
@@ -243,7 +245,8 @@ def flexible_tail():
     ff, trim = _trimmed(conventional_aircraft(rigid_tail=False))
     system = ff.linearise(trim.state)
     _, phugoid, short = ff.flight_modes(system, max_frequency=50.0)
-    return system.eigen(vectors=False)[0], {"phugoid": phugoid, "short_period": short, **ff.lateral_modes}
+    eigenvalues = ff._eigen(system, ff.rigid_body_modes(system))[0]   # as flight_modes solves: exact rigid-body split
+    return eigenvalues, {"phugoid": phugoid, "short_period": short, **ff.lateral_modes}
 
 
 @pytest.mark.parametrize("mode", ["phugoid", "short_period", "roll", "spiral", "dutch_roll"])
@@ -256,20 +259,17 @@ def test_rigid_limit_with_flexible_tail_plane_and_fin_stiffened(independent, fle
     assert np.min(np.abs(eigenvalues - expected)) / abs(expected) < 0.01
 
 
-NEUTRAL_MISS = ("with a flexible tail plane and fin the neutral lateral motions (side translation and heading) leave a "
-                "spurious oscillation at |lambda| = 1.02e-3 1/s (finite differences of the linearisation), just above "
-                "the 1e-3 neutral threshold of FreeFlight.flight_modes: it is labelled dutch_roll")
-
-
-@pytest.mark.xfail(strict=True, reason=NEUTRAL_MISS)
 def test_flexible_tail_dutch_roll_label(independent, flexible_tail):
+    """The Dutch roll labelled right with a flexible tail plane and fin: the eigen-solve in exact
+    rigid-body / elastic coordinates leaves the neutral lateral motions (side translation, heading)
+    no spurious slow oscillation to label instead."""
     _, modes = flexible_tail
     expected = independent["modes"]["dutch_roll"]
     assert abs(modes["dutch_roll"].eigenvalue - expected) / abs(expected) < 0.01
 
 
 def test_flexible_tail_labels_of_the_other_modes(independent, flexible_tail):
-    # regression beside the xfail above: phugoid, short period, roll and spiral are labelled right
+    # phugoid, short period, roll and spiral are labelled right
     _, modes = flexible_tail
     for name in ("phugoid", "short_period", "roll", "spiral"):
         expected = independent["modes"][name]

@@ -21,7 +21,11 @@ for the docs), 'sharpy_mesh_long_wake' (as
 'sharpy_mesh' with a 100-chord wake, trim and linearisation), 'sharpy_mesh_M8' (8 chordwise
 panels, as SHARPy's --chordwise 8 run), 'sharpy_mesh_stiff' (every stiffness x 1e4: the rigid limit, beside
 SHARPy's at x 1e4, results/hale_aircraft_stiffness10000.json, and the classical rigid model of
-hale_rigid_model.py, results/hale_aircraft_rigid_model.json).
+hale_rigid_model.py, results/hale_aircraft_rigid_model.json; 'sharpy_mesh_stiff1e2' at x 100, any
+factor so; a '_qs' tail: linearised quasi-steady, CoupledLinearSystem.quasi_steady, the classical
+model's aerodynamics), 'sharpy_mesh_wing_flexible' (fuselage, fin and tail plane rigid members,
+`rigid = true`: only the wing and its tips flexible), 'sharpy_mesh_wingx2' (the wing's section
+stiffness x 2, any factor so: the other members as the case).
 Writes <out>/hale_project.json (every variant, wall times, SHARPy's numbers beside them).
 """
 import argparse
@@ -60,6 +64,15 @@ NEUTRAL_RAD_S = 0.01
 C_REF, B_HALF = 1.0, 15.758770483143634   # SHARPy's script: chord_main, the right wing tip's y
 
 
+def stiffness_factor(name):
+    """Stiffness factor of a variant: 'sharpy_mesh_stiff' STIFF_FACTOR, 'sharpy_mesh_stiff1e2' 1e2
+    (a '_qs' tail: the same, quasi-steady), otherwise None (the flexible aircraft)."""
+    if "_stiff" not in name:
+        return None
+    tail = name.split("_stiff", 1)[1].removesuffix("_qs")
+    return float(tail) if tail else STIFF_FACTOR
+
+
 def variant_case(name):
     """(case, elements of the [aero] member or None) of a variant."""
     case = load_case(CASE)
@@ -78,7 +91,13 @@ def variant_case(name):
         case.data = copy.deepcopy(case.data)
         for member in RIGID_IN_WING_FLEXIBLE:
             case.data["members"][member]["rigid"] = True
-    elif name not in ("sharpy_mesh", "sharpy_mesh_stiff", "sharpy_mesh_stiff_qs"):
+    elif name.startswith("sharpy_mesh_wingx"):
+        case = copy.copy(case)
+        case.data = copy.deepcopy(case.data)
+        wing = case.data["sections"]["wing"]
+        for key in ("EA", "GA_chord", "GA_flat", "GJ", "EI_flat", "EI_chord"):
+            wing[key] *= float(name.removeprefix("sharpy_mesh_wingx"))
+    elif name != "sharpy_mesh" and not name.startswith("sharpy_mesh_stiff"):
         raise SystemExit(f"unknown variant {name!r}")
     return case, SHARPY_ELEMENTS
 
@@ -138,8 +157,7 @@ def run_variant(name):
     case, elements = variant_case(name)
     flight = case.flight_spec()
     t0 = time.perf_counter()
-    ff = case.free_flight(flight.conditions[0], STIFF_FACTOR if "_stiff" in name else None, "vlm",
-                          elements=elements)
+    ff = case.free_flight(flight.conditions[0], stiffness_factor(name), "vlm", elements=elements)
     trim = ff.trim(flight.trim)
     t_trim = time.perf_counter() - t0
     system = ff.linearise(trim.state)

@@ -317,8 +317,10 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
         onset = V_air[None, :] - frames.v_G[j] - np.cross(frames.omega_G[j], lat.colloc_G - frames.r_G[j])
         deflections = {c.name: float(flap_deflection[first_strip[c.name]]) for c in surfaces} or None
         wake_length = None if wake_length_chords is None else wake_length_chords * lat.mean_chord
-        res = solve_steady(lat, onset, coupling.flow.density, wake_direction=V_air / np.linalg.norm(V_air),
-                           wake_length=wake_length, deflections=deflections)
+        # the wake trails along the mean relative wind (solve_steady's default: the mean onset at
+        # the collocation points), the air velocity of a wing at rest: a yawed or pitched aircraft
+        # flying on in its new direction sees the same flow and wake (a neutral heading)
+        res = solve_steady(lat, onset, coupling.flow.density, wake_length=wake_length, deflections=deflections)
         loads = res.strip_loads()
         F = loads.force_G.copy()
         if induced_drag == "trefftz":

@@ -225,10 +225,8 @@ def test_helios_full_span_trim_equals_the_half_model(helios):
     assert _trim_error(helios) < 1e-6
 
 
-@pytest.mark.xfail(strict=True, reason="half vs full longitudinal modes differ by 3e-5 (short period) to 1e-5 "
-                   "(phugoid): Exudyn's forward-difference Jacobians (relative step 1e-7) move the half model's own "
-                   "eigenvalues by 2.4e-5 when the step is 1e-9; the two meshes have different round-off")
 def test_helios_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios):
+    # acceptance; met since the flight eigen-solution splits exact rigid-body and elastic coordinates
     assert _longitudinal_error(helios) < 1e-6
 
 

@@ -215,7 +215,7 @@ def _frequency_and_damping(lam):
 @pytest.mark.slow
 def test_hale_phugoid_matches_sharpy(flexible):
     """Phugoid against SHARPy's (-0.0591 +- 0.3018i rad/s): acceptance 5 % in frequency, 10 % in
-    damping ratio; measured -1.1 % / +3.9 % (our -0.0608 +- 0.2980i)."""
+    damping ratio; measured -1.2 % / +0.7 % (our -0.0588 +- 0.2982i)."""
     (w, z), (w_s, z_s) = _frequency_and_damping(_root(flexible, "phugoid")), _frequency_and_damping(_sharpy("phugoid"))
     assert w == pytest.approx(w_s, rel=0.05)
     assert z == pytest.approx(z_s, rel=0.10)
@@ -248,19 +248,22 @@ SHORT_PERIOD_CAUSE = ("SHARPy's discrete-time lattice (dt = chord / (4 U) = 0.02
                       "moves -0.3 % from 4 to 8 chordwise panels (continuous time); SHARPy extrapolated to dt -> 0 "
                       "(first order) 0.735, 1.7 % below this one at 8 panels")
 ROLL_CAUSE = ("SHARPy's time step: at dt 0.0125 s (M = 8) its roll root is -3.197 rad/s, 5.2 % faster, toward this "
-              "one's -3.268 (-3.244 at M = 8: 1.5 % apart); extrapolated to dt -> 0 (first order) -3.354; the four "
+              "one's -3.267 (-3.244 at M = 8: 1.5 % apart); extrapolated to dt -> 0 (first order) -3.354; the four "
               "slowest roll-led real roots correspond: -3.27 / -7.68 / -9.58 / -11.5 against SHARPy's -3.04 / -7.24 / "
               "-9.19 / -10.76")
-DUTCH_ROLL_CAUSE = ("not explained: SHARPy's Dutch-roll frequency moves 0.5 % with half its time step and 3.6 % "
-                    "with twice its elements, this one's -0.5 % with 8 chordwise panels and -8.7 % with a 100-chord "
-                    "wake; with every stiffness x 1e4 "
-                    "SHARPy's is within 3.4 % of the classical rigid model of the same lattice (hale_rigid_model.py), "
-                    "and its flexibility lowers it by 40 %, here by 18 % from that rigid value")
-SPIRAL_CAUSE = ("not explained: this root, -0.386 rad/s, has the make-up of SHARPy's -1.127 (led by the heading, "
-                "sideslip 0.39 and bank 0.35 of it; SHARPy's 0.59 and 0.29) and is 20 x the classical rigid model's "
-                "-0.019 (hale_rigid_model.py), as SHARPy's is 8 x its own rigid limit; it moves +1.0 % with 8 "
-                "chordwise panels and +12 % with a 100-chord wake, SHARPy's -8 % at half its time step and -12 % with "
-                "twice its elements")
+DUTCH_ROLL_CAUSE = ("flexibility, in the linearised flexible dynamics of the wing: in the rigid limit (stiffness x 1e4, "
+                    "both with wake states) this Dutch roll is -1.194 +- 0.805i, 1.1 % in frequency and 4.4 % in damping "
+                    "ratio from SHARPy's -1.262 +- 0.726i, and quasi-steady 0.7 % from the classical rigid model; the "
+                    "static shape at trim agrees (wing kink deflection 2.721 m against SHARPy's 2.756 m, tip 3.894 / "
+                    "3.938 m); the wing alone makes all of the flexible effect (fuselage, fin and tail plane rigid: "
+                    "-0.4 % in frequency); flexibility lowers the frequency by 40 % in SHARPy, by 20 % here (wing "
+                    "stiffness x 4 / x 2 / x 1: -3.2 / -7.6 / -20 %). Which of the two linearisations about the "
+                    "deformed wing is right is open")
+SPIRAL_CAUSE = ("flexibility again, and a rigid-limit spiral SHARPy does not share: this root, -0.391 rad/s, has the "
+                "make-up of SHARPy's -1.127 (led by the heading, sideslip and bank); in the rigid limit it is -0.018 "
+                "rad/s (-0.0176 quasi-steady), near the classical rigid model's -0.019, while SHARPy's is -0.143 (7.4 x "
+                "the classical): part of the residual is on SHARPy's side; the wing's flexibility makes it 21 x faster "
+                "here (wing stiffness x 4 / x 2: -0.082 / -0.158 rad/s), 8 x in SHARPy")
 
 
 @pytest.mark.slow
@@ -285,8 +288,8 @@ def test_hale_roll_matches_sharpy(flexible):
 
 @pytest.mark.slow
 def test_hale_roll_regression(flexible):
-    """Today's roll root -3.268 rad/s, +7.5 % off SHARPy's (see ROLL_CAUSE)."""
-    assert _residual(flexible, "roll", 0) == pytest.approx(0.0753, abs=0.005)
+    """Today's roll root -3.267 rad/s, +7.5 % off SHARPy's (see ROLL_CAUSE)."""
+    assert _residual(flexible, "roll", 0) == pytest.approx(0.0750, abs=0.005)
 
 
 @pytest.mark.slow
@@ -298,8 +301,8 @@ def test_hale_dutch_roll_frequency_matches_sharpy(flexible):
 
 @pytest.mark.slow
 def test_hale_dutch_roll_frequency_regression(flexible):
-    """Today's Dutch roll -0.940 +- 0.665i rad/s (1.152 rad/s), +32.3 % off SHARPy's (DUTCH_ROLL_CAUSE)."""
-    assert _residual(flexible, "dutch_roll", 0) == pytest.approx(0.323, abs=0.01)
+    """Today's Dutch roll -0.940 +- 0.665i rad/s (1.151 rad/s), +32.2 % off SHARPy's (DUTCH_ROLL_CAUSE)."""
+    assert _residual(flexible, "dutch_roll", 0) == pytest.approx(0.322, abs=0.01)
 
 
 @pytest.mark.slow
@@ -311,12 +314,12 @@ def test_hale_spiral_matches_sharpy(flexible):
 
 @pytest.mark.slow
 def test_hale_spiral_regression(flexible):
-    """Today's spiral root -0.386 rad/s, -65.8 % off SHARPy's (SPIRAL_CAUSE). The slower root at
+    """Today's spiral root -0.391 rad/s, -65.3 % off SHARPy's (SPIRAL_CAUSE). The slower root at
     -0.0043 rad/s is the neutral heading mode (a pure heading change, zero analytically; the
     finite-difference Jacobians leave it there), left out below 0.01 rad/s as SHARPy's exact zero."""
     lam = _root(flexible, "spiral")
     assert lam.imag == 0.0
-    assert _residual(flexible, "spiral", 0) == pytest.approx(-0.658, abs=0.01)
+    assert _residual(flexible, "spiral", 0) == pytest.approx(-0.653, abs=0.01)
 
 
 # ---------------------------------------------------------------- stiffened aircraft (the rigid limit)
@@ -358,3 +361,60 @@ def test_hale_stiffened_free_flight_trims_as_the_classical_rigid_model(stiffened
     assert np.degrees(trim.alpha) == pytest.approx(RIGID_MODEL["alpha_deg"], abs=0.02)
     assert np.degrees(trim.controls["elevator"]) == pytest.approx(RIGID_MODEL["elevator_deg"], abs=0.02)
     assert 0.0 < max(abs(v) for v in trim.tip_deflection.values()) < 1e-3
+
+
+@pytest.fixture(scope="module")
+def rigid_quasi_steady():
+    """The project's aircraft with every stiffness x 1e4, linearised quasi-steady (the classical
+    model's aerodynamics): hale_project.run_variant('sharpy_mesh_stiff_qs')."""
+    return hale_project.run_variant("sharpy_mesh_stiff_qs")
+
+
+def _relative(ours, theirs):
+    """(frequency, damping-ratio) relative differences of two roots."""
+    (w, z), (w_t, z_t) = _frequency_and_damping(ours), _frequency_and_damping(theirs)
+    return w / w_t - 1.0, z / z_t - 1.0
+
+
+def _classical(name):
+    m = RIGID_MODEL["modes"][name]
+    return complex(m["real"], m["imag"])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode, measured", [("phugoid", (0.0021, -0.0059)), ("dutch_roll", (-0.0067, 0.0002))])
+def test_hale_rigid_limit_matches_the_classical_rigid_model(rigid_quasi_steady, mode, measured):
+    """Rigid limit (stiffness x 1e4, quasi-steady): phugoid and Dutch roll against the classical
+    model of the same lattice (-0.0571 +- 0.2227i, -1.161 +- 0.796i): acceptance 1 % in frequency
+    and damping ratio; measured (frequency, damping) in the parameters."""
+    for got, expected in zip(_relative(_root(rigid_quasi_steady, mode), _classical(mode)), measured):
+        assert abs(got) <= 0.01
+        assert got == pytest.approx(expected, abs=0.002)
+
+
+@pytest.mark.slow
+def test_hale_rigid_limit_roll_matches_the_classical_rigid_model(rigid_quasi_steady):
+    """Rigid-limit roll subsidence (the project's own labels; beyond the 20 rad/s of SHARPy's
+    script) against the classical -39.44 rad/s: acceptance 1 %; measured +0.23 %."""
+    roll = complex(*rigid_quasi_steady["project_labels"]["roll"])
+    assert abs(roll) / abs(_classical("roll")) - 1 == pytest.approx(0.0023, abs=0.002)
+
+
+RIGID_SPIRAL_CAUSE = ("not separated: the spiral root is the small difference L_v N_r - L_r N_v (4.0e6 - 3.3e6, SI, "
+                      "classical model), so a few per cent in the sideslip derivatives move it by several times that; "
+                      "the case's lattice splits each wing half at its dihedral kink, the classical model's does not "
+                      "(side force per degree of yaw -1.5 %, test above), the likeliest source. SHARPy's own rigid "
+                      "spiral, -0.143 rad/s, is 7.4 x the classical -0.019 and 8 x this one")
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=RIGID_SPIRAL_CAUSE)
+def test_hale_rigid_limit_spiral_matches_the_classical_rigid_model(rigid_quasi_steady):
+    """Rigid-limit spiral against the classical model's -0.0193 rad/s: acceptance 1 %."""
+    assert abs(abs(_root(rigid_quasi_steady, "spiral")) / abs(_classical("spiral")) - 1) <= 0.01
+
+
+@pytest.mark.slow
+def test_hale_rigid_limit_spiral_regression(rigid_quasi_steady):
+    """Today's rigid-limit spiral -0.0176 rad/s, -8.5 % off the classical model (RIGID_SPIRAL_CAUSE)."""
+    assert abs(_root(rigid_quasi_steady, "spiral")) / abs(_classical("spiral")) - 1 == pytest.approx(-0.085, abs=0.01)

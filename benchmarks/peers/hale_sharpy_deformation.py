@@ -3,8 +3,9 @@
     SHARPY_VENV=... PYTHONPATH=$PWD python benchmarks/peers/hale_sharpy_deformation.py [--out benchmarks/peers/results]
 
 Runs SHARPy 2.4 (its own venv, as hale_aircraft.py) on its HALE model (n_elem_multiplier 1, 4
-chordwise and 20 wake panels) with the flow BeamLoader, AerogridLoader, StaticTrim only (the same
-settings as hale_aircraft.py) and writes the deformed beam node positions in its A frame (x aft,
+chordwise and 20 wake panels) with the flow BeamLoader, AerogridLoader, StaticTrim, Modal only (the
+same settings as hale_aircraft.py; Modal: the natural frequencies of the structure about the trimmed
+shape) and writes the deformed beam node positions in its A frame (x aft,
 y right, z up) at the trim: the vertical deflection of the wing's kink (y = 12 m) and tip nodes,
 and the effective dihedral of the deformed wing half. Beside them the project's tip deflections
 (z_G, from hale_project.py's results, variant 'sharpy_mesh').
@@ -33,14 +34,17 @@ def run_inside(job):
     gen = peer.generate_model(route, 1, 4, 1.0)
     name = gen["case_name"]
     c = peer.settings(gen, route, name, 20, 5e-3)
-    c["SHARPy"]["flow"] = ["BeamLoader", "AerogridLoader", "StaticTrim"]
+    c["SHARPy"]["flow"] = ["BeamLoader", "AerogridLoader", "StaticTrim", "Modal"]
     peer.write_config(c, route / f"{name}.sharpy")
     t0 = time.perf_counter()
     data = sharpy.sharpy_main.main(["", str(route / f"{name}.sharpy")])
     wall = time.perf_counter() - t0
     alpha, gamma, thrust = np.loadtxt(route / "output" / name / "statictrim" / "trim_values.txt")
     tstep = data.structure.timestep_info[-1]
-    return {"trim": {"alpha_deg": float(np.degrees(alpha)), "elevator_deg": float(np.degrees(gamma - alpha)),
+    modal = getattr(tstep, "modal", None) or {}
+    natural = np.asarray(modal.get("freq_natural", modal.get("eigenvalues", [])), dtype=complex).ravel()
+    return {"modal_about_trim_rad_s": sorted(float(abs(w)) for w in natural)[:20],
+            "modal_keys": sorted(str(k) for k in modal),"trim": {"alpha_deg": float(np.degrees(alpha)), "elevator_deg": float(np.degrees(gamma - alpha)),
                      "thrust_N": float(thrust)},
             "undeformed_pos_A_m": np.asarray(data.structure.ini_info.pos).tolist(),
             "deformed_pos_A_m": np.asarray(tstep.pos).tolist(), "wall_time_s": wall}

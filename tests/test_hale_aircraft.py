@@ -256,14 +256,17 @@ DUTCH_ROLL_CAUSE = ("flexibility, in the linearised flexible dynamics of the win
                     "ratio from SHARPy's -1.262 +- 0.726i, and quasi-steady 0.7 % from the classical rigid model; the "
                     "static shape at trim agrees (wing kink deflection 2.721 m against SHARPy's 2.756 m, tip 3.894 / "
                     "3.938 m); the wing alone makes all of the flexible effect (fuselage, fin and tail plane rigid: "
-                    "-0.4 % in frequency); flexibility lowers the frequency by 40 % in SHARPy, by 20 % here (wing "
-                    "stiffness x 4 / x 2 / x 1: -3.2 / -7.6 / -20 %). Which of the two linearisations about the "
-                    "deformed wing is right is open")
+                    "-0.4 % in frequency); flexibility lowers the frequency by 40 % in SHARPy, by 20 % here, of which "
+                    "-15 % is the deformed shape (the aircraft frozen in its trimmed shape, quasi-steady: "
+                    "-0.973 +- 0.683i) and -5.7 % the elastic motion: the same shape would leave some -30 % to the "
+                    "elastic motion in SHARPy. Which of the two linearisations of the deformed wing's elastic "
+                    "motion is right is open")
 SPIRAL_CAUSE = ("flexibility again, and a rigid-limit spiral SHARPy does not share: this root, -0.391 rad/s, has the "
                 "make-up of SHARPy's -1.127 (led by the heading, sideslip and bank); in the rigid limit it is -0.018 "
                 "rad/s (-0.0176 quasi-steady), near the classical rigid model's -0.019, while SHARPy's is -0.143 (7.4 x "
                 "the classical): part of the residual is on SHARPy's side; the wing's flexibility makes it 21 x faster "
-                "here (wing stiffness x 4 / x 2: -0.082 / -0.158 rad/s), 8 x in SHARPy")
+                "here, all of it the deformed shape (frozen in its trimmed shape, quasi-steady: -0.400 rad/s), 8 x "
+                "in SHARPy")
 
 
 @pytest.mark.slow

@@ -23,9 +23,11 @@ panels, as SHARPy's --chordwise 8 run), 'sharpy_mesh_stiff' (every stiffness x 1
 SHARPy's at x 1e4, results/hale_aircraft_stiffness10000.json, and the classical rigid model of
 hale_rigid_model.py, results/hale_aircraft_rigid_model.json; 'sharpy_mesh_stiff1e2' at x 100, any
 factor so; a '_qs' tail: linearised quasi-steady, CoupledLinearSystem.quasi_steady, the classical
-model's aerodynamics), 'sharpy_mesh_wing_flexible' (fuselage, fin and tail plane rigid members,
+model's aerodynamics; 'sharpy_mesh_qs' the flexible aircraft so), 'sharpy_mesh_wing_flexible' (fuselage, fin and tail plane rigid members,
 `rigid = true`: only the wing and its tips flexible), 'sharpy_mesh_wingx2' (the wing's section
 stiffness x 2, any factor so: the other members as the case).
+Each variant also gives the roots of the aircraft frozen in its trimmed shape (frozen_shape_roots:
+the rigid body with the deformed shape's quasi-steady aerodynamics).
 Writes <out>/hale_project.json (every variant, wall times, SHARPy's numbers beside them).
 """
 import argparse
@@ -97,7 +99,7 @@ def variant_case(name):
         wing = case.data["sections"]["wing"]
         for key in ("EA", "GA_chord", "GA_flat", "GJ", "EI_flat", "EI_chord"):
             wing[key] *= float(name.removeprefix("sharpy_mesh_wingx"))
-    elif name != "sharpy_mesh" and not name.startswith("sharpy_mesh_stiff"):
+    elif name not in ("sharpy_mesh", "sharpy_mesh_qs") and not name.startswith("sharpy_mesh_stiff"):
         raise SystemExit(f"unknown variant {name!r}")
     return case, SHARPY_ELEMENTS
 
@@ -138,6 +140,21 @@ def roots(ff, system, cutoff_rad_s=20.0):
     return out
 
 
+def frozen_shape_roots(ff, system):
+    """Roots (Im >= 0, |lambda| > 1e-3, slowest first) of the aircraft frozen in its trimmed shape:
+    the quasi-steady linearisation (structure, steady loads) projected on the six rigid-body
+    motions of that shape (FreeFlight.rigid_body_modes), no elastic freedom; beside the full
+    system it separates what the static deformation does to the flight modes from what the elastic
+    motion does."""
+    R = ff.rigid_body_modes(system)
+    s = system.structure
+    M, K, D = (R.T @ X @ R for X in (s.M, s.K + system.K_steady, s.D + system.D_steady))
+    A = np.block([[np.zeros((6, 6)), np.eye(6)], [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
+    lam = np.linalg.eigvals(A)
+    lam = sorted(lam[(lam.imag >= -1e-12) & (np.abs(lam) > 1e-3)], key=abs)
+    return [[float(z.real), float(z.imag)] for z in lam]
+
+
 def identify(found):
     """hale_aircraft.identify's labels and candidates, the roll being the slowest real lateral
     root led by p: SHARPy's script picks the p-led root of the largest rigid share of its whole
@@ -161,6 +178,7 @@ def run_variant(name):
     trim = ff.trim(flight.trim)
     t_trim = time.perf_counter() - t0
     system = ff.linearise(trim.state)
+    frozen = frozen_shape_roots(ff, system)
     if name.endswith("_qs"):
         system = system.quasi_steady()
     t_lin = time.perf_counter() - t0
@@ -175,6 +193,7 @@ def run_variant(name):
                      **{f"{k}_deg": float(np.degrees(v)) for k, v in trim.controls.items()},
                      "iterations": trim.iterations},
             "tip_deflections_m": {k: float(v) for k, v in trim.tip_deflection.items()},
+            "frozen_shape_roots_quasi_steady": frozen,
             "states": int(system.A.shape[0]),
             "flight_modes": {k: strip(v) for k, v in labels.items()},
             "candidates": {k: [strip(m) for m in v] for k, v in candidates.items()},

@@ -21,8 +21,10 @@ STIFFNESS_FACTOR = 1e4
 
 
 def _section(mass_per_length, GJ, EI_flat, EI_chord, inertia_x):
-    # EA and GA far above the bending stiffness, so that the rigid limit's factor is not capped
-    return {"GJ": GJ, "EI_flat": EI_flat, "EI_chord": EI_chord, "EA": 1e10, "GA_chord": 1e10, "GA_flat": 1e10,
+    # EA and GA well above the bending stiffness (nearly inextensible members), not so far that the
+    # rigid limit (the whole section x STIFFNESS_FACTOR) drowns the slow modes in round-off: with
+    # 1e10 N the tangent's round-off moved the spiral from -0.0196 to -0.0030 1/s
+    return {"GJ": GJ, "EI_flat": EI_flat, "EI_chord": EI_chord, "EA": 1e8, "GA_chord": 1e8, "GA_flat": 1e8,
             "mass_per_length": mass_per_length, "inertia_x": inertia_x, "inertia_flat": 0.3 * inertia_x,
             "inertia_chord": 0.7 * inertia_x}
 
@@ -244,7 +246,8 @@ def flexible_tail():
     ff, trim = _trimmed(conventional_aircraft(rigid_tail=False))
     system = ff.linearise(trim.state)
     _, phugoid, short = ff.flight_modes(system, max_frequency=50.0)
-    return system.eigen(vectors=False)[0], {"phugoid": phugoid, "short_period": short, **ff.lateral_modes}
+    eigenvalues = ff._eigen(system, ff.rigid_body_modes(system))[0]   # as flight_modes solves: exact rigid-body split
+    return eigenvalues, {"phugoid": phugoid, "short_period": short, **ff.lateral_modes}
 
 
 @pytest.mark.parametrize("mode", ["phugoid", "short_period", "roll", "spiral", "dutch_roll"])

@@ -19,9 +19,15 @@ spanwise panels on the wing, 4 on each tail-plane half and the fin), 'case_mesh'
 24 + 8 elements per wing half, the lattice 4 x finer spanwise: far costlier, not run
 for the docs), 'sharpy_mesh_long_wake' (as
 'sharpy_mesh' with a 100-chord wake, trim and linearisation), 'sharpy_mesh_M8' (8 chordwise
-panels, as SHARPy's --chordwise 8 run), 'sharpy_mesh_stiff' (every stiffness x 100: the first static
-solution of its trim fails today, with the same residual at x 10, x 1e3 and x 1e4: not a
-conditioning limit, not investigated).
+panels, as SHARPy's --chordwise 8 run), 'sharpy_mesh_stiff' (every stiffness x 1e4: the rigid limit, beside
+SHARPy's at x 1e4, results/hale_aircraft_stiffness10000.json, and the classical rigid model of
+hale_rigid_model.py, results/hale_aircraft_rigid_model.json; 'sharpy_mesh_stiff1e2' at x 100, any
+factor so; a '_qs' tail: linearised quasi-steady, CoupledLinearSystem.quasi_steady, the classical
+model's aerodynamics; 'sharpy_mesh_qs' the flexible aircraft so), 'sharpy_mesh_wing_flexible' (fuselage, fin and tail plane rigid members,
+`rigid = true`: only the wing and its tips flexible), 'sharpy_mesh_wingx2' (the wing's section
+stiffness x 2, any factor so: the other members as the case).
+Each variant also gives the roots of the aircraft frozen in its trimmed shape (frozen_shape_roots:
+the rigid body with the deformed shape's quasi-steady aerodynamics).
 Writes <out>/hale_project.json (every variant, wall times, SHARPy's numbers beside them).
 """
 import argparse
@@ -49,13 +55,24 @@ MODE_NAMES = ("phugoid", "short_period", "roll", "spiral", "dutch_roll")
 #: element count of the [aero] member (right_wing) giving SHARPy's 33 nodes (6 node intervals of 2 m)
 SHARPY_ELEMENTS = 6
 #: stiffness factor of the stiffened variant (SHARPy's rigid limit is x 1e4; see the module docstring)
-STIFF_FACTOR = 1e2
+STIFF_FACTOR = 1e4
+#: members made rigid (`rigid = true`) in the 'sharpy_mesh_wing_flexible' variant: only the wing flexible
+RIGID_IN_WING_FLEXIBLE = ("fuselage", "fin", "right_tail", "left_tail")
 #: the neutral roots (positions, heading) are zero analytically; the finite-difference Jacobians of
 #: the rebuilt lattice leave them below this: the heading root at -0.0043 rad/s (4 chordwise panels)
 #: or -0.0021 +- 0.0010i (8), a pure heading change (no sideslip, rates below 1e-2 of it): SHARPy's
 #: exact zero, which its script leaves out
 NEUTRAL_RAD_S = 0.01
 C_REF, B_HALF = 1.0, 15.758770483143634   # SHARPy's script: chord_main, the right wing tip's y
+
+
+def stiffness_factor(name):
+    """Stiffness factor of a variant: 'sharpy_mesh_stiff' STIFF_FACTOR, 'sharpy_mesh_stiff1e2' 1e2
+    (a '_qs' tail: the same, quasi-steady), otherwise None (the flexible aircraft)."""
+    if "_stiff" not in name:
+        return None
+    tail = name.split("_stiff", 1)[1].removesuffix("_qs")
+    return float(tail) if tail else STIFF_FACTOR
 
 
 def variant_case(name):
@@ -71,7 +88,18 @@ def variant_case(name):
         case = copy.copy(case)
         case.data = copy.deepcopy(case.data)
         case.data["aero"]["vlm"]["n_chordwise"] = 8
-    elif name not in ("sharpy_mesh", "sharpy_mesh_stiff"):
+    elif name == "sharpy_mesh_wing_flexible":
+        case = copy.copy(case)
+        case.data = copy.deepcopy(case.data)
+        for member in RIGID_IN_WING_FLEXIBLE:
+            case.data["members"][member]["rigid"] = True
+    elif name.startswith("sharpy_mesh_wingx"):
+        case = copy.copy(case)
+        case.data = copy.deepcopy(case.data)
+        wing = case.data["sections"]["wing"]
+        for key in ("EA", "GA_chord", "GA_flat", "GJ", "EI_flat", "EI_chord"):
+            wing[key] *= float(name.removeprefix("sharpy_mesh_wingx"))
+    elif name not in ("sharpy_mesh", "sharpy_mesh_qs") and not name.startswith("sharpy_mesh_stiff"):
         raise SystemExit(f"unknown variant {name!r}")
     return case, SHARPY_ELEMENTS
 
@@ -97,8 +125,10 @@ def rigid_vector(ff, system, vector):
 
 
 def roots(ff, system, cutoff_rad_s=20.0):
-    """Roots below cutoff_rad_s (Im >= 0) with hale_aircraft.describe's rigid-body content."""
-    lam, Z = system.eigen()
+    """Roots below cutoff_rad_s (Im >= 0) with hale_aircraft.describe's rigid-body content, solved
+    in exact rigid-body / elastic coordinates (FreeFlight._eigen: at stiffness x 1e4 the nodal
+    coordinates leave the neutral heading and translations at spurious roots of 0.01 - 0.05 1/s)."""
+    lam, Z = ff._eigen(system, ff.rigid_body_modes(system))
     out = []
     for k in np.flatnonzero((np.abs(lam.imag) < cutoff_rad_s) & (np.abs(lam.real) < cutoff_rad_s)
                             & (lam.imag >= -1e-9)):
@@ -108,6 +138,21 @@ def roots(ff, system, cutoff_rad_s=20.0):
         d["rigid_participation"] = float(np.linalg.norm(rig[:6]) / max(velocity_norm, 1e-300))
         out.append(d)
     return out
+
+
+def frozen_shape_roots(ff, system):
+    """Roots (Im >= 0, |lambda| > 1e-3, slowest first) of the aircraft frozen in its trimmed shape:
+    the quasi-steady linearisation (structure, steady loads) projected on the six rigid-body
+    motions of that shape (FreeFlight.rigid_body_modes), no elastic freedom; beside the full
+    system it separates what the static deformation does to the flight modes from what the elastic
+    motion does."""
+    R = ff.rigid_body_modes(system)
+    s = system.structure
+    M, K, D = (R.T @ X @ R for X in (s.M, s.K + system.K_steady, s.D + system.D_steady))
+    A = np.block([[np.zeros((6, 6)), np.eye(6)], [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
+    lam = np.linalg.eigvals(A)
+    lam = sorted(lam[(lam.imag >= -1e-12) & (np.abs(lam) > 1e-3)], key=abs)
+    return [[float(z.real), float(z.imag)] for z in lam]
 
 
 def identify(found):
@@ -129,11 +174,13 @@ def run_variant(name):
     case, elements = variant_case(name)
     flight = case.flight_spec()
     t0 = time.perf_counter()
-    ff = case.free_flight(flight.conditions[0], STIFF_FACTOR if name.endswith("_stiff") else None, "vlm",
-                          elements=elements)
+    ff = case.free_flight(flight.conditions[0], stiffness_factor(name), "vlm", elements=elements)
     trim = ff.trim(flight.trim)
     t_trim = time.perf_counter() - t0
     system = ff.linearise(trim.state)
+    frozen = frozen_shape_roots(ff, system)
+    if name.endswith("_qs"):
+        system = system.quasi_steady()
     t_lin = time.perf_counter() - t0
     found = [m for m in roots(ff, system) if m["wn_rad_s"] > NEUTRAL_RAD_S]
     labels, candidates = identify(found)
@@ -145,6 +192,8 @@ def run_variant(name):
             "trim": {"alpha_deg": float(np.degrees(trim.alpha)), "thrust_N": float(trim.thrust),
                      **{f"{k}_deg": float(np.degrees(v)) for k, v in trim.controls.items()},
                      "iterations": trim.iterations},
+            "tip_deflections_m": {k: float(v) for k, v in trim.tip_deflection.items()},
+            "frozen_shape_roots_quasi_steady": frozen,
             "states": int(system.A.shape[0]),
             "flight_modes": {k: strip(v) for k, v in labels.items()},
             "candidates": {k: [strip(m) for m in v] for k, v in candidates.items()},

@@ -387,7 +387,7 @@ def hale_with_surfaces(**changes):
     raw["aero"] = {"member": "right_wing", "chord": 1.0, "reference_axis_chord": 0.3, "density": 1.225,
                    "surfaces": {name: {"member": name, "chord": c, "reference_axis_chord": r}
                                 for name, (c, r) in HALE_SURFACES.items()}}
-    for key in ("references", "analyses"):
+    for key in ("references", "analyses", "controls", "flight"):     # the structure and its surfaces only
         raw.pop(key, None)
     raw["analyses"] = {"modes": {"type": "modes"}}
     return validate_case(apply_overrides(raw, changes), name="hale_surfaces")

@@ -164,8 +164,9 @@ VARIABLES = (
     V("phugoid_eigenvalue", (), "1/s", "identified phugoid eigenvalue (NaN: none identified)", "flight", "complex"),
     V("short_period_eigenvalue", (), "1/s", "identified short-period eigenvalue (NaN: none identified)", "flight",
       "complex"),
-    V("rigid_body_modes", ("n_dof", 3), "-", "rigid-body motions of the trimmed aircraft in the nodal basis: "
-      "forward translation x_G, plunge z_G, pitch about y_G through the body node (rad)", "flight"),
+    V("rigid_body_modes", ("n_dof", "n_rigid"), "-", "rigid-body motions of the trimmed aircraft in the nodal "
+      "basis: forward translation x_G, plunge z_G, pitch about y_G through the body node (rad); a full-span "
+      "model adds side translation y_G, roll about x_G and yaw about z_G (n_rigid 3 or 6)", "flight"),
     # ------------------------------------------------------------------ sweeps and stability points
     V("sweep_speeds", ("n_speeds",), "m/s", "speeds of the stability sweep", "sweep"),
     V("sweep_eigenvalues", ("n_speeds", "n_branches"), "1/s", "tracked eigenvalues (NaN where not found)",

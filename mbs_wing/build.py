@@ -784,7 +784,7 @@ class Case:
             coupling.section_polar = aero.section_polar
         return coupling
 
-    def _lifting_surfaces(self, model, aero):
+    def lifting_surfaces(self, model, aero):
         """(member, chord (n,), reference-axis fraction (n,), StripSettings, downwash_gradient, table)
         of every lifting surface on the nodes of a built model: the [aero] member first, then the
         [aero.surfaces.<name>] in their order (table: the case-file table naming its fields)."""
@@ -798,7 +798,7 @@ class Case:
     def _surfaces_coupling(self, model, aero, chord, ref, speed, kind, vlm_overrides=None):
         """AeroCoupling over the [aero] member and the further surfaces (_surfaces_operator) of a
         clamped or prescribed-root model at the [aero] flow."""
-        surfaces = self._lifting_surfaces(model, aero)
+        surfaces = self.lifting_surfaces(model, aero)
         for *_, strip, _, table in surfaces:
             if strip.compressibility != "none":
                 raise InputError(f"{table}.strip.compressibility", "compressibility needs a Mach number: it applies "
@@ -810,7 +810,7 @@ class Case:
 
     def _surfaces_operator(self, model, aero, surfaces, kind, vlm, strip_of=None):
         """(operator, strip providers, strip chords (N,)) of the lifting surfaces of
-        _lifting_surfaces. Strip theory: one strip operator per surface (section data
+        lifting_surfaces. Strip theory: one strip operator per surface (section data
         strip_of(StripSettings) of each surface's, default its own), side by side
         (aero_models.stacked_operator), with each surface's quasi-steady downwash from the [aero]
         member's angle of attack; VLM (settings vlm): all surfaces in one lattice (the wing's wake
@@ -899,7 +899,7 @@ class Case:
         # gravity acts through FreeFlight, turned with the attitude ([environment] gravity is zero here)
         model = build_model(self.model_spec(point_masses=condition.point_masses, stiffness_factor=stiffness_factor,
                                             gravity=False, elements=elements, member=aero.member))
-        surfaces = self._lifting_surfaces(model, aero)
+        surfaces = self.lifting_surfaces(model, aero)
         members = [m for m, *_ in surfaces]
         lifting = aero.member if len(surfaces) == 1 else members    # one member: the single-surface operators
         chord, ref = surfaces[0][1], surfaces[0][2]

@@ -20,7 +20,7 @@ CFG = exu.ConfigurationType
 SUPPORTED = ("static", "modes", "flutter", "flight_modes", "dynamic", "prescribed_root_motion", "gust_response")
 
 
-def model_data(case, model, basis, aero_member=None):
+def model_data(case, model, basis):
     """Model variables (format group 'model') of a built model and its nodal basis."""
     names = list(model.members)
     node_index = {int(n): i for i, n in enumerate(basis.nodes)}
@@ -59,12 +59,16 @@ def model_data(case, model, basis, aero_member=None):
         data.update(dependent_dof=dependent, dependency=basis.dependency)
     if case.has_aero:
         aero = case.aero_spec()
-        h = model.members[aero.member]
-        chord, ref = aero.distribution(h.axis.s)
-        first = sum(len(model.members[m].elements) for m in names[:names.index(aero.member)])
-        data.update(aero_member=aero.member, strip_element=first + np.arange(len(h.elements)),
-                    strip_chord=0.5 * (chord[:-1] + chord[1:]), strip_reference_axis_chord=0.5 * (ref[:-1] + ref[1:]),
-                    air_density=aero.density, flow_direction=np.asarray(aero.flow_direction, dtype=float))
+        surfaces = case.lifting_surfaces(model, aero)
+        first_element = dict(zip(names, np.cumsum([0] + [len(model.members[m].elements) for m in names])))
+        elements, chords, refs = [], [], []
+        for member, chord, ref, *_ in surfaces:
+            elements.append(first_element[member] + np.arange(len(model.members[member].elements)))
+            chords.append(0.5 * (chord[:-1] + chord[1:]))
+            refs.append(0.5 * (ref[:-1] + ref[1:]))
+        data.update(aero_member=aero.member, strip_element=np.concatenate(elements), strip_chord=np.concatenate(chords),
+                    strip_reference_axis_chord=np.concatenate(refs), air_density=aero.density,
+                    flow_direction=np.asarray(aero.flow_direction, dtype=float))
     return data
 
 

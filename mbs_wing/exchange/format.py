@@ -69,9 +69,10 @@ VARIABLES = (
       "members): neither free nor fixed, they follow the free DOFs (1-based)", "model", "index"),
     V("dependency", ("n_dependent", "n_free"), "-", "dependent DOFs from the free DOFs, x_dependent = dependency "
       "x_free (a rigid joint: translation u + theta x d, rotation theta)", "model"),
-    V("aero_member", (), "-", "member carrying the aerodynamic strips", "model", "text"),
+    V("aero_member", (), "-", "the [aero] member (the first lifting member)", "model", "text"),
     V("strip_element", ("n_strips",), "-", "element of each aerodynamic strip (1-based; strips = elements of "
-      "aero_member, root to tip)", "model", "index"),
+      "the lifting members, aero_member first, then the further lifting surfaces in the case's order, each "
+      "root to tip)", "model", "index"),
     V("strip_chord", ("n_strips",), "m", "strip chord", "model"),
     V("panel_corners", ("n_panels", 4, 3), "m", "VLM panel corners in G (VLM exports only): leading inboard, leading "
       "outboard, trailing outboard, trailing inboard of each geometric quadrilateral (panels of a surface in "

@@ -14,6 +14,7 @@ same names and contents. Conventions:
   (`mbs-wing compare` solves M, K itself when no eigen-solution is given).
 """
 from dataclasses import dataclass
+from pathlib import Path
 
 VERSION = "mbs-wing-exchange-1"
 
@@ -211,3 +212,22 @@ def markdown_table():
         kind = {"index": " (1-based)", "complex": " (complex)", "texts": " (strings)", "text": " (string)"}.get(v.kind, "")
         lines.append(f"| {v.group} | `{v.name}` | {_shape_text(v.shape)} | {v.unit} | {v.description}{kind} |")
     return "\n".join(lines)
+
+
+#: the page holding markdown_table (between its title line and the first line after the table)
+PAGE = Path(__file__).resolve().parents[2] / "docs" / "cross-checking.md"
+
+
+def generated_page(text):
+    """`text` (docs/cross-checking.md) with its exchange-format table made anew from VARIABLES:
+    everything from the first line starting 'Exchange format `' to the end of the table that
+    follows is replaced."""
+    lines = text.split("\n")
+    starts = [k for k, line in enumerate(lines) if line.startswith("Exchange format `")]
+    if not starts:
+        raise ValueError(f"{PAGE.name}: no line starting 'Exchange format `' to put the format table at")
+    end = starts[0]
+    while end < len(lines) and (lines[end].startswith(("Exchange format `", "|")) or not lines[end].strip()
+                                and end + 1 < len(lines) and lines[end + 1].startswith(("Exchange format `", "|"))):
+        end += 1
+    return "\n".join(lines[:starts[0]] + markdown_table().split("\n") + lines[end:])

@@ -1,6 +1,6 @@
 """Generated documentation pages, all written by one command, `mbs-wing docs` (or
 `python -m mbs_wing.report.pages`): docs/case-format.md and docs/campaigns.md (from the
-schemas), docs/verification/<case>.md (from the verification data of `mbs-wing verify` and the
+schemas), the exchange-format table of docs/cross-checking.md, docs/verification/<case>.md (from the verification data of `mbs-wing verify` and the
 case's [[references]]) and docs/benchmarks.md (from benchmarks/results/*.json).
 
 `mbs-wing verify --record` stores, per case, the slice of the results the references read
@@ -241,10 +241,12 @@ def _short(value):
 def pages():
     """{path: generated text} of every generated page."""
     from ..campaign import docs as campaign_docs
+    from ..exchange import format as exchange_format
     from ..pipeline import load_case
     from ..schema import docs as schema_docs
     out = {schema_docs.PAGE: schema_docs.generated_page(schema_docs.PAGE.read_text()),
            campaign_docs.PAGE: campaign_docs.generated_page(campaign_docs.PAGE.read_text()),
+           exchange_format.PAGE: exchange_format.generated_page(exchange_format.PAGE.read_text()),
            DOCS / "benchmarks.md": benchmarks_page()}
     tests = _test_functions()
     index = [GENERATED.format(what="docs/verification/data"), "", "# Verification pages", "",

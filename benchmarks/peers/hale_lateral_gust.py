@@ -260,8 +260,149 @@ def side_project(args):
     print(f"wrote {out} ({res['wall_time_s']['total']:.0f} s)")
 
 
+#: compared histories, their units and plot scale
+QUANTITIES = {"p": ("roll rate p", "rad/s"), "r": ("yaw rate r", "rad/s"), "v": ("lateral velocity v", "m/s"),
+              "phi": ("bank angle phi", "rad"), "tip_antisymmetric": ("antisymmetric tip deflection", "m")}
+#: the free response is fitted from here: the gust has left the tail (front at -1 m, 20 m long, tail
+#: 10.5 m aft: 3.2 s) and the roll subsidence (-3 rad/s) has decayed by e^-4
+FIT_START_S = 4.5
+
+
+def fit_roots(t, signals, guess, fixed=False):
+    """Least squares of the free response: every signal y_k(t) = Re(c_k e^{lambda_d t}) + a_k
+    e^{lambda_s t} (Dutch roll lambda_d = sigma + i omega, spiral lambda_s real; c_k complex, a_k
+    real, per signal, by linear least squares for given roots), the signals scaled by their largest
+    value. guess: (sigma, omega, lambda_s). fixed: only the amplitudes (the residual of those roots).
+    Returns (sigma, omega, lambda_s), relative RMS residual."""
+    from scipy.optimize import least_squares
+    tt = t - t[0]
+    Y = [y / np.max(np.abs(y)) for y in signals]
+
+    def residual(x):
+        sig, om, ls = x
+        basis = np.column_stack([np.exp(sig * tt) * np.cos(om * tt), np.exp(sig * tt) * np.sin(om * tt),
+                                 np.exp(ls * tt)])
+        return np.concatenate([y - basis @ np.linalg.lstsq(basis, y, rcond=None)[0] for y in Y])
+
+    x = np.asarray(guess, float) if fixed else least_squares(residual, guess, x_scale=[0.1, 0.1, 0.1]).x
+    norm = np.sqrt(np.mean(np.concatenate(Y) ** 2))
+    return [float(a) for a in x], float(np.sqrt(np.mean(residual(x) ** 2)) / norm)
+
+
+def _rot(axis, a):
+    c, s_ = np.cos(a), np.sin(a)
+    i, j = [(1, 2), (0, 2), (0, 1)][axis]
+    R = np.eye(3)
+    R[i, i] = R[j, j] = c
+    R[i, j], R[j, i] = (-s_, s_) if axis != 1 else (s_, -s_)
+    return R
+
+
+def earth_angles(phi, theta, psi, alpha_deg):
+    """Bank, pitch change and heading (flight axes, Tait-Bryan z-y-x) relative to the earth (level,
+    gravity along z) from the body-relative angles of the histories (the rotation from the trim
+    attitude, Rz(psi) Ry(theta) Rx(phi)) and the trim pitch attitude alpha (level flight): the
+    attitude is Ry(alpha) Rz(psi) Ry(theta) Rx(phi). Without this a heading change about the earth
+    vertical reads as a bank angle psi sin(alpha) in the trim body axes."""
+    a = np.radians(alpha_deg)
+    out = []
+    for f, t, p in zip(phi, theta, psi):
+        D = _rot(1, a) @ _rot(2, p) @ _rot(1, t) @ _rot(0, f)
+        out.append((np.arctan2(D[2, 1], D[2, 2]), -np.arcsin(np.clip(D[2, 0], -1, 1)) - a, np.arctan2(D[1, 0], D[0, 0])))
+    return np.array(out).T
+
+
+def with_earth_bank(histories, alpha_deg):
+    """histories with phi the earth-referenced bank angle (earth_angles); the trim-body one kept as phi_body."""
+    h = dict(histories)
+    h["phi_body"] = h["phi"]
+    h["phi"], _, h["heading"] = [list(x) for x in earth_angles(h["phi"], h["theta_change"], h["psi"], alpha_deg)]
+    return h
+
+
 def compare(args):
-    raise NotImplementedError
+    S = json.loads((RESULTS / "hale_lateral_gust_sharpy.json").read_text())
+    P = json.loads((RESULTS / "hale_lateral_gust_project.json").read_text())
+    S["histories"] = with_earth_bank(S["histories"], S["trim"]["alpha_deg"])
+    for side in ("nonlinear", "linear"):
+        P[side]["histories"] = with_earth_bank(P[side]["histories"], P["trim"]["alpha_deg"])
+    roots = {"sharpy_linear": json.loads((RESULTS / "hale_aircraft.json").read_text())["flight_modes"],
+             "project_linear": json.loads((RESULTS / "hale_project.json").read_text())["variants"]["sharpy_mesh"]
+             ["flight_modes"]}
+    # SHARPy writes each solved step n at t = n dt; the trim state (t = 0) has no lateral motion
+    t = np.concatenate([[0.0], np.asarray(S["t"])])
+    series = {"sharpy_nonlinear": {k: np.concatenate([[0.0], S["histories"][k]]) for k in QUANTITIES}}
+    t = t[t <= min(t[-1], P["nonlinear"]["t"][-1]) + 1e-9]
+    for name, d in (("project_nonlinear", P["nonlinear"]), ("project_linear", P["linear"])):
+        series[name] = {k: np.interp(t, d["t"], d["histories"][k]) for k in QUANTITIES}
+    series["sharpy_nonlinear"] = {k: v[:t.size] for k, v in series["sharpy_nonlinear"].items()}
+    out = {"gust": GUST, "t_end_s": float(t[-1]), "steps_compared": int(t.size - 1), "peaks": {}, "differences": {},
+           "fits": {}, "roots_fitted_with_fixed_roots": {}}
+    ref = series["sharpy_nonlinear"]
+    for name, ser in series.items():
+        out["peaks"][name] = {}
+        for k, y in ser.items():
+            i = int(np.argmax(np.abs(y)))
+            out["peaks"][name][k] = {"value": float(y[i]), "time_s": float(t[i])}
+    for a, b in (("project_nonlinear", "sharpy_nonlinear"), ("project_linear", "sharpy_nonlinear"),
+                 ("project_linear", "project_nonlinear")):
+        out["differences"][f"{a}_vs_{b}"] = {k: {
+            "peak_ratio_minus_1": out["peaks"][a][k]["value"] / out["peaks"][b][k]["value"] - 1.0,
+            "peak_time_shift_s": out["peaks"][a][k]["time_s"] - out["peaks"][b][k]["time_s"],
+            "rms_difference_over_rms": float(np.sqrt(np.mean((series[a][k] - series[b][k]) ** 2))
+                                             / np.sqrt(np.mean(series[b][k] ** 2)))} for k in QUANTITIES}
+    window = t >= FIT_START_S - 1e-9
+    fit_keys = ("p", "r", "v", "phi")
+    for name, ser in series.items():
+        signals = [ser[k][window] for k in fit_keys]
+        guesses = [(m["dutch_roll"]["real"], m["dutch_roll"]["imag"], m["spiral"]["real"]) for m in roots.values()]
+        best = min((fit_roots(t[window], signals, g) for g in guesses), key=lambda f: f[1])
+        (sig, om, ls), res = best
+        out["fits"][name] = {"dutch_roll": [sig, om], "spiral": ls, "relative_rms_residual": res}
+        out["roots_fitted_with_fixed_roots"][name] = {
+            r: fit_roots(t[window], signals, g, fixed=True)[1] for r, g in zip(roots, guesses)}
+    out["linear_roots"] = {k: {"dutch_roll": [m["dutch_roll"]["real"], m["dutch_roll"]["imag"]],
+                               "spiral": m["spiral"]["real"]} for k, m in roots.items()}
+    out["fit_window_s"] = [FIT_START_S, float(t[-1])]
+    out["fit_note"] = ("free response after the gust, p, r, v, phi each scaled by its largest value in the window; "
+                       "roots_fitted_with_fixed_roots: the relative RMS residual with the Dutch roll and spiral of "
+                       "each code's linearisation held fixed (amplitudes fitted)")
+    out["wall_time_s"] = {"sharpy": S.get("wall_time_s"), "project": P["wall_time_s"]}
+    out["trim"] = {"sharpy": S["trim"], "project": P["trim"]}
+    (RESULTS / "hale_lateral_gust.json").write_text(json.dumps(out, indent=1))
+    figure(t, series, RESULTS / "hale_lateral_gust.png")
+    for k in QUANTITIES:
+        pk = out["peaks"]
+        d = out["differences"]["project_nonlinear_vs_sharpy_nonlinear"][k]
+        print(f"{k:>18}: peak SHARPy {pk['sharpy_nonlinear'][k]['value']:+.4e} at {pk['sharpy_nonlinear'][k]['time_s']:.3f} s, "
+              f"project {pk['project_nonlinear'][k]['value']:+.4e} at {pk['project_nonlinear'][k]['time_s']:.3f} s "
+              f"(linear {pk['project_linear'][k]['value']:+.4e}); peak {100 * d['peak_ratio_minus_1']:+.1f} %, "
+              f"RMS difference {100 * d['rms_difference_over_rms']:.1f} %")
+    for name, f in out["fits"].items():
+        print(f"fit {name}: Dutch roll {f['dutch_roll'][0]:+.4f} +- {f['dutch_roll'][1]:.4f}i, spiral {f['spiral']:+.4f} "
+              f"(residual {100 * f['relative_rms_residual']:.2f} %); with fixed roots: "
+              + ", ".join(f"{r} {100 * v:.2f} %" for r, v in out["roots_fitted_with_fixed_roots"][name].items()))
+
+
+def figure(t, series, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(len(QUANTITIES), 1, figsize=(8, 11), sharex=True)
+    styles = {"sharpy_nonlinear": ("k", "-", "SHARPy, nonlinear"), "project_nonlinear": ("C0", "--", "project, nonlinear"),
+              "project_linear": ("C1", ":", "project, linear")}
+    for ax, (k, (label, unit)) in zip(axes, QUANTITIES.items()):
+        for name, ser in series.items():
+            c, ls, lab = styles[name]
+            ax.plot(t, ser[k], color=c, ls=ls, label=lab)
+        ax.set_ylabel(f"{label} [{unit}]")
+        ax.grid(alpha=0.3)
+    axes[0].legend()
+    axes[0].set_title("HALE aircraft, lateral 1-cos gust 0.2 m/s, 20 m (flight axes)")
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def side_sharpy(args):

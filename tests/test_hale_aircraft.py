@@ -410,3 +410,51 @@ def test_hale_rigid_limit_spiral_matches_the_classical_rigid_model(rigid_quasi_s
     the split wing half equals the one-surface one; with one-sided junction segments the side force
     per degree of yaw was 1.5 % apart and the spiral 8.5 %)."""
     assert abs(abs(_root(rigid_quasi_steady, "spiral")) / abs(_classical("spiral")) - 1) <= 0.01
+
+
+# SHARPy 2.4's nonlinear DynamicCoupled from its StaticTrim through a lateral 1-cos gust (0.2 m/s,
+# 20 m, along +y_G), 800 steps of 0.025 s (benchmarks/peers/hale_lateral_gust.py --side sharpy)
+import hale_lateral_gust  # noqa: E402
+
+LATERAL_GUST_SHARPY = json.loads((PEERS / "results" / "hale_lateral_gust_sharpy.json").read_text())
+
+
+def test_free_response_fit_recovers_known_roots():
+    """hale_lateral_gust.fit_roots on a closed-form free response (a damped oscillation and a real
+    exponential with different amplitudes in four signals) returns its roots to 1e-6."""
+    t = np.arange(4.5, 20.0, 0.025)
+    tt = t - t[0]
+    lam_d, lam_s = complex(-0.8, 0.6), -0.5
+    signals = [np.real(c * np.exp(lam_d * tt)) + a * np.exp(lam_s * tt)
+               for c, a in ((1 + 2j, 0.3), (-0.5 + 0.1j, 1.0), (0.2 - 1j, -0.7), (2.0, 0.05))]
+    (sigma, omega, spiral), residual = hale_lateral_gust.fit_roots(t, signals, (-1.0, 0.5, -0.3))
+    assert (sigma, omega, spiral) == pytest.approx((-0.8, 0.6, -0.5), abs=1e-6)
+    assert residual < 1e-8
+
+
+def _lateral_gust_fit():
+    """Dutch roll and spiral fitted to SHARPy's nonlinear free response after the gust (t >= 4.5 s:
+    p, r, v and the bank angle), as hale_lateral_gust.compare does."""
+    S = LATERAL_GUST_SHARPY
+    h = hale_lateral_gust.with_earth_bank(S["histories"], S["trim"]["alpha_deg"])
+    t = np.asarray(S["t"])
+    window = t >= hale_lateral_gust.FIT_START_S - 1e-9
+    guess = (_sharpy("dutch_roll").real, _sharpy("dutch_roll").imag, _sharpy("spiral").real)
+    (sigma, omega, spiral), _ = hale_lateral_gust.fit_roots(t[window], [np.asarray(h[k])[window] for k in
+                                                                       ("p", "r", "v", "phi")], guess)
+    return complex(sigma, omega), spiral
+
+
+@pytest.mark.slow
+def test_hale_dutch_roll_and_spiral_match_sharpys_nonlinear_gust_response(flexible):
+    """The project's linear Dutch roll and spiral against the roots of SHARPy's own nonlinear
+    simulation (fitted to its free response after a lateral gust: -1.017 +- 0.636i, -0.388 rad/s;
+    the fit recovers the project's roots from the project's own linear response to 1.5 % in
+    frequency and 3.3 % in the spiral). Acceptance 5 % in frequency, 10 % in damping ratio, 5 % in
+    the spiral's rate; measured -4.0 %, -3.7 %, +0.7 % (SHARPy's linear roots -0.702 +- 0.515i and
+    -1.127 are 27 % and 190 % off its own nonlinear response)."""
+    dutch, spiral = _lateral_gust_fit()
+    (w, z), (w_s, z_s) = _frequency_and_damping(_root(flexible, "dutch_roll")), _frequency_and_damping(dutch)
+    assert w == pytest.approx(w_s, rel=0.05)
+    assert z == pytest.approx(z_s, rel=0.10)
+    assert _root(flexible, "spiral").real == pytest.approx(spiral, rel=0.05)

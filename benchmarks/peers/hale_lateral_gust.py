@@ -320,6 +320,17 @@ def with_earth_bank(histories, alpha_deg):
     return h
 
 
+def first_lobe_peak(y):
+    """Index of the extremum of the first lobe of y (from where |y| first exceeds 5 % of its
+    largest value to its next sign change): the peaks of the two codes compared lobe by lobe."""
+    y = np.asarray(y)
+    i0 = int(np.argmax(np.abs(y) > 0.05 * np.max(np.abs(y))))
+    sign = np.sign(y[i0])
+    after = np.flatnonzero(sign * y[i0:] < 0)
+    i1 = i0 + (int(after[0]) if after.size else y.size - i0)
+    return i0 + int(np.argmax(sign * y[i0:i1]))
+
+
 def compare(args):
     S = json.loads((RESULTS / "hale_lateral_gust_sharpy.json").read_text())
     P = json.loads((RESULTS / "hale_lateral_gust_project.json").read_text())
@@ -339,14 +350,21 @@ def compare(args):
     out = {"gust": GUST, "t_end_s": float(t[-1]), "steps_compared": int(t.size - 1), "peaks": {}, "differences": {},
            "fits": {}, "roots_fitted_with_fixed_roots": {}}
     ref = series["sharpy_nonlinear"]
+    out["first_lobe_peaks"] = {}
     for name, ser in series.items():
-        out["peaks"][name] = {}
+        out["peaks"][name], out["first_lobe_peaks"][name] = {}, {}
         for k, y in ser.items():
             i = int(np.argmax(np.abs(y)))
             out["peaks"][name][k] = {"value": float(y[i]), "time_s": float(t[i])}
+            j = first_lobe_peak(y)
+            out["first_lobe_peaks"][name][k] = {"value": float(y[j]), "time_s": float(t[j])}
     for a, b in (("project_nonlinear", "sharpy_nonlinear"), ("project_linear", "sharpy_nonlinear"),
                  ("project_linear", "project_nonlinear")):
         out["differences"][f"{a}_vs_{b}"] = {k: {
+            "first_lobe_peak_ratio_minus_1": out["first_lobe_peaks"][a][k]["value"]
+            / out["first_lobe_peaks"][b][k]["value"] - 1.0,
+            "first_lobe_peak_time_shift_s": out["first_lobe_peaks"][a][k]["time_s"]
+            - out["first_lobe_peaks"][b][k]["time_s"],
             "peak_ratio_minus_1": out["peaks"][a][k]["value"] / out["peaks"][b][k]["value"] - 1.0,
             "peak_time_shift_s": out["peaks"][a][k]["time_s"] - out["peaks"][b][k]["time_s"],
             "rms_difference_over_rms": float(np.sqrt(np.mean((series[a][k] - series[b][k]) ** 2))
@@ -372,11 +390,11 @@ def compare(args):
     (RESULTS / "hale_lateral_gust.json").write_text(json.dumps(out, indent=1))
     figure(t, series, RESULTS / "hale_lateral_gust.png")
     for k in QUANTITIES:
-        pk = out["peaks"]
+        pk = out["first_lobe_peaks"]
         d = out["differences"]["project_nonlinear_vs_sharpy_nonlinear"][k]
-        print(f"{k:>18}: peak SHARPy {pk['sharpy_nonlinear'][k]['value']:+.4e} at {pk['sharpy_nonlinear'][k]['time_s']:.3f} s, "
+        print(f"{k:>18}: first lobe SHARPy {pk['sharpy_nonlinear'][k]['value']:+.4e} at {pk['sharpy_nonlinear'][k]['time_s']:.3f} s, "
               f"project {pk['project_nonlinear'][k]['value']:+.4e} at {pk['project_nonlinear'][k]['time_s']:.3f} s "
-              f"(linear {pk['project_linear'][k]['value']:+.4e}); peak {100 * d['peak_ratio_minus_1']:+.1f} %, "
+              f"(linear {pk['project_linear'][k]['value']:+.4e}); first lobe {100 * d['first_lobe_peak_ratio_minus_1']:+.1f} %, "
               f"RMS difference {100 * d['rms_difference_over_rms']:.1f} %")
     for name, f in out["fits"].items():
         print(f"fit {name}: Dutch roll {f['dutch_roll'][0]:+.4f} +- {f['dutch_roll'][1]:.4f}i, spiral {f['spiral']:+.4f} "

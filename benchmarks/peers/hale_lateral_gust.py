@@ -36,6 +36,10 @@ velocity v of the body node (the wing root) in body axes, bank angle phi, and th
 wing-tip deflection (z_right - z_left) / 2 along the body's z up (its symmetric part carries any
 longitudinal transient from trim; the lateral quantities are zero by symmetry without the gust).
 
+--compare also sets the loads of a uniform lateral gust on the rigid aircraft's independent steady
+lattice beside each other with the gust in the boundary condition and the Kutta-Joukowski forces
+(a sideslip) and in the boundary condition alone (the project's gust input): uniform_gust_loads.
+
 Writes results/hale_lateral_gust_sharpy.json, results/hale_lateral_gust_project.json and, with
 --compare, results/hale_lateral_gust.json (differences, fitted roots) and
 results/hale_lateral_gust.png.
@@ -331,6 +335,46 @@ def first_lobe_peak(y):
     return i0 + int(np.argmax(sign * y[i0:i1]))
 
 
+def uniform_gust_loads(alpha_deg=3.976, elevator_deg=-1.5, speed=10.0, rho=1.225, v_gust=GUST["amplitude_m_s"]):
+    """Quasi-steady loads of a uniform lateral gust v_gust (m/s along +y_G) on the rigid aircraft's
+    steady lattice built independently from the neutral model file (tests/independent_rigid_aircraft,
+    the aero package's SteadyVLM, 5 m wake along the trim flow; the rigid trim of
+    hale_rigid_model.py): 'full', the gust in the boundary condition and in the Kutta-Joukowski
+    forces of the loaded lattice (a uniform air velocity: the same as a sideslip of -v_gust / U);
+    'normalwash_only', the gust in the boundary condition alone (the circulation it changes, the
+    bound segments' velocity without it). Force and moment changes about the centre of mass in G
+    (x aft, y right, z up)."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from independent_rigid_aircraft import lattice_from_model, rigid_mass_properties
+    from aero.vlm_steady import SteadyVLM
+    model = json.loads((HERE / "data" / "hale_aircraft.json").read_text())
+    _, r_cm, _ = rigid_mass_properties(model)
+    a = np.radians(alpha_deg)
+    V0 = speed * np.array([np.cos(a), 0.0, np.sin(a)])
+    lattice = lattice_from_model(model, np.radians(elevator_deg))
+    op = SteadyVLM(lattice, V0, wake_length=5.0)
+    seg = op.segments
+
+    def loads(v_boundary, v_segments):
+        w = np.einsum("pi,pi->p", np.broadcast_to(v_boundary, lattice.colloc_G.shape), op.normals_G)
+        g = op.circulation(w)
+        f = rho * seg.net_gamma(g)[:, None] * np.cross(v_segments + op.induced_velocity_at_segments(g), seg.dl_G)
+        return f.sum(0), np.cross(seg.mid_G - r_cm, f).sum(0)
+
+    F0, M0 = loads(V0, V0)
+    gust = np.array([0.0, v_gust, 0.0])
+    out = {}
+    for name, (vb, vs) in {"full": (V0 + gust, V0 + gust), "normalwash_only": (V0 + gust, V0)}.items():
+        F, M = loads(vb, vs)
+        out[name] = {"dF_G_N": (F - F0).tolist(), "dM_G_Nm": (M - M0).tolist()}
+    out["normalwash_only_over_full_minus_1"] = {
+        "side_force": out["normalwash_only"]["dF_G_N"][1] / out["full"]["dF_G_N"][1] - 1.0,
+        "rolling_moment": out["normalwash_only"]["dM_G_Nm"][0] / out["full"]["dM_G_Nm"][0] - 1.0,
+        "yawing_moment": out["normalwash_only"]["dM_G_Nm"][2] / out["full"]["dM_G_Nm"][2] - 1.0}
+    out["conditions"] = {"alpha_deg": alpha_deg, "elevator_deg": elevator_deg, "speed_m_s": speed, "v_gust_m_s": v_gust}
+    return out
+
+
 def compare(args):
     S = json.loads((RESULTS / "hale_lateral_gust_sharpy.json").read_text())
     P = json.loads((RESULTS / "hale_lateral_gust_project.json").read_text())
@@ -386,6 +430,7 @@ def compare(args):
                        "roots_fitted_with_fixed_roots: the relative RMS residual with the Dutch roll and spiral of "
                        "each code's linearisation held fixed (amplitudes fitted)")
     out["wall_time_s"] = {"sharpy": S.get("wall_time_s"), "project": P["wall_time_s"]}
+    out["uniform_gust_loads_rigid_lattice"] = uniform_gust_loads()
     out["trim"] = {"sharpy": S["trim"], "project": P["trim"]}
     (RESULTS / "hale_lateral_gust.json").write_text(json.dumps(out, indent=1))
     figure(t, series, RESULTS / "hale_lateral_gust.png")
@@ -396,6 +441,9 @@ def compare(args):
               f"project {pk['project_nonlinear'][k]['value']:+.4e} at {pk['project_nonlinear'][k]['time_s']:.3f} s "
               f"(linear {pk['project_linear'][k]['value']:+.4e}); first lobe {100 * d['first_lobe_peak_ratio_minus_1']:+.1f} %, "
               f"RMS difference {100 * d['rms_difference_over_rms']:.1f} %")
+    q = out["uniform_gust_loads_rigid_lattice"]["normalwash_only_over_full_minus_1"]
+    print("uniform lateral gust, rigid lattice, normalwash only against the full gust: "
+          + ", ".join(f"{k} {100 * v:+.1f} %" for k, v in q.items()))
     for name, f in out["fits"].items():
         print(f"fit {name}: Dutch roll {f['dutch_roll'][0]:+.4f} +- {f['dutch_roll'][1]:.4f}i, spiral {f['spiral']:+.4f} "
               f"(residual {100 * f['relative_rms_residual']:.2f} %); with fixed roots: "

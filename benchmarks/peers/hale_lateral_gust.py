@@ -32,7 +32,8 @@ The same field in both codes:
 Both at SHARPy's mesh (`[analyses.flight_modes] elements = 6`: 33 nodes, 4 chordwise panels, the
 5 m wake). Outputs compared (flight-mechanics body axes: x forward, y right, z down; SHARPy's A
 frame x aft, y right, z up turned as hale_aircraft.describe does): roll rate p, yaw rate r, lateral
-velocity v of the body node (the wing root) in body axes, bank angle phi, and the antisymmetric
+velocity v of the body node (the wing root) in body axes, bank angle phi (from the earth:
+with_earth_bank), and the antisymmetric
 wing-tip deflection (z_right - z_left) / 2 along the body's z up (its symmetric part carries any
 longitudinal transient from trim; the lateral quantities are zero by symmetry without the gust).
 

@@ -251,22 +251,17 @@ ROLL_CAUSE = ("SHARPy's time step: at dt 0.0125 s (M = 8) its roll root is -3.19
               "one's -3.267 (-3.244 at M = 8: 1.5 % apart); extrapolated to dt -> 0 (first order) -3.354; the four "
               "slowest roll-led real roots correspond: -3.27 / -7.68 / -9.58 / -11.5 against SHARPy's -3.04 / -7.24 / "
               "-9.19 / -10.76")
-DUTCH_ROLL_CAUSE = ("flexibility, in the linearised flexible dynamics of the wing: in the rigid limit (stiffness x 1e4, "
-                    "both with wake states) this Dutch roll is -1.194 +- 0.805i, 1.1 % in frequency and 4.4 % in damping "
-                    "ratio from SHARPy's -1.262 +- 0.726i, and quasi-steady 0.7 % from the classical rigid model; the "
-                    "static shape at trim agrees (wing kink deflection 2.721 m against SHARPy's 2.756 m, tip 3.894 / "
-                    "3.938 m); the wing alone makes all of the flexible effect (fuselage, fin and tail plane rigid: "
-                    "-0.4 % in frequency); flexibility lowers the frequency by 40 % in SHARPy, by 20 % here, of which "
-                    "-15 % is the deformed shape (the aircraft frozen in its trimmed shape, quasi-steady: "
-                    "-0.973 +- 0.683i) and -5.7 % the elastic motion: the same shape would leave some -30 % to the "
-                    "elastic motion in SHARPy. Which of the two linearisations of the deformed wing's elastic "
-                    "motion is right is open")
-SPIRAL_CAUSE = ("flexibility again, and a rigid-limit spiral SHARPy does not share: this root, -0.391 rad/s, has the "
-                "make-up of SHARPy's -1.127 (led by the heading, sideslip and bank); in the rigid limit it is -0.018 "
-                "rad/s (-0.0176 quasi-steady), near the classical rigid model's -0.019, while SHARPy's is -0.143 (7.4 x "
-                "the classical): part of the residual is on SHARPy's side; the wing's flexibility makes it 21 x faster "
-                "here, all of it the deformed shape (frozen in its trimmed shape, quasi-steady: -0.400 rad/s), 8 x "
-                "in SHARPy")
+DUTCH_ROLL_CAUSE = ("SHARPy's linearised system, not this one: SHARPy's own nonlinear simulation (DynamicCoupled "
+                    "from its trim through a lateral 1-cos gust, benchmarks/peers/hale_lateral_gust.py) flies its Dutch "
+                    "roll at -1.017 +- 0.636i (fitted to the free response), within 4.0 % in frequency and 3.7 % in "
+                    "damping ratio of this root, -0.940 +- 0.665i, while its linear root -0.702 +- 0.515i is 27 % "
+                    "below its own nonlinear response (test_hale_dutch_roll_and_spiral_match_sharpys_nonlinear_gust_"
+                    "response); in the rigid limit (stiffness x 1e4, both with wake states) the two linear Dutch rolls "
+                    "agree to 1.1 %, so SHARPy's linearisation departs where the wing's elastic motion enters")
+SPIRAL_CAUSE = ("SHARPy's linearised system again: its own nonlinear gust response has its spiral at -0.388 rad/s, "
+                "+0.7 % from this root (-0.391), while its linear root -1.127 is 2.9 times its own nonlinear one; "
+                "its rigid-limit linear spiral, -0.143 rad/s, is 7.4 times the classical rigid model's -0.019, which "
+                "this project's rigid limit meets within 5-9 %")
 
 
 @pytest.mark.slow
@@ -304,7 +299,7 @@ def test_hale_dutch_roll_frequency_matches_sharpy(flexible):
 
 @pytest.mark.slow
 def test_hale_dutch_roll_frequency_regression(flexible):
-    """Today's Dutch roll, +34.2 % off SHARPy's in frequency (DUTCH_ROLL_CAUSE)."""
+    """Today's Dutch roll, +34.2 % off SHARPy's linear root in frequency (DUTCH_ROLL_CAUSE)."""
     assert _residual(flexible, "dutch_roll", 0) == pytest.approx(0.342, abs=0.01)
 
 
@@ -323,6 +318,36 @@ def test_hale_spiral_regression(flexible):
     lam = _root(flexible, "spiral")
     assert lam.imag == 0.0
     assert _residual(flexible, "spiral", 0) == pytest.approx(-0.665, abs=0.01)
+
+
+# SHARPy 2.4 at half its time step: 8 chordwise and 40 wake panels (the same 5 m wake), dt = c / (8 U)
+# = 0.0125 s (benchmarks/peers/hale_aircraft.py --chordwise 8 --wake 40)
+SHARPY_M8 = json.loads((PEERS / "results" / "hale_aircraft_x1_M8_w40.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def flexible_m8():
+    """The project's trim and labelled roots at SHARPy's mesh with 8 chordwise panels (about 1 min)."""
+    return hale_project.run_variant("sharpy_mesh_M8")
+
+
+def _sharpy_m8(name):
+    m = SHARPY_M8["flight_modes"][name]
+    return complex(m["real"], m["imag"])
+
+
+@pytest.mark.slow
+def test_hale_short_period_and_roll_match_sharpy_at_half_its_time_step(flexible_m8):
+    """Short period and roll against SHARPy at 8 chordwise panels, where its discrete-time lattice
+    steps at 0.0125 s (SHORT_PERIOD_CAUSE, ROLL_CAUSE: at 0.025 s, 1-3 steps per time constant of
+    these modes, it is not converged in time; this project's lattice is continuous in time).
+    SHARPy: short period -3.879 +- 3.890i, roll -3.197 rad/s. Acceptance 5 % in frequency, 10 % in
+    damping ratio; measured short period +0.9 % / +5.9 % (-4.145 +- 3.678i), roll +1.5 % (-3.244)."""
+    (w, z), (w_s, z_s) = (_frequency_and_damping(_root(flexible_m8, "short_period")),
+                          _frequency_and_damping(_sharpy_m8("short_period")))
+    assert w == pytest.approx(w_s, rel=0.05)
+    assert z == pytest.approx(z_s, rel=0.10)
+    assert abs(_root(flexible_m8, "roll")) == pytest.approx(abs(_sharpy_m8("roll")), rel=0.05)
 
 
 # ---------------------------------------------------------------- stiffened aircraft (the rigid limit)

@@ -4,6 +4,7 @@ linear flight-dynamic eigenvalues about trim, as a peer reference for whole-airc
     SHARPY_VENV=~/.venvs/sharpy python benchmarks/peers/hale_aircraft.py
         [--multiplier 1] [--chordwise 4] [--wake 20] [--stiffness-factor 1]
         [--out benchmarks/peers/results] [--data benchmarks/peers/data] [--work DIR]
+        [--modal-projection K [K ...]] [--remove-dofs eta]
 
 The model is SHARPy's own: its generator `sharpy/cases/coupled/simple_HALE/generate_hale.py`
 (the same model as its test `tests/coupled/dynamic/hale/generate_hale.py`, whose settings are
@@ -36,6 +37,23 @@ period and roll are listed too, and every root below 20 rad/s with rigid-body co
 root flexible_to_rigid_velocity is the largest flexible nodal velocity over |V| + |W| b/2 of the
 same eigenvector. The coupled system (A, dt, state layout) is kept as linear_system.npz in the work
 folder.
+
+Linear variants about the same trim (`--modal-projection`, `--remove-dofs`; one SHARPy process: the
+flow stops after Modal and LinearAssembler runs once per variant, each from a copy of Modal's
+matrices, since SHARPy's FlexDynamic adds the Euler-angle and gravity terms into them in place):
+- `nodal`: the default run again (LinearBeam on the nodal DOFs), its roots beside the flow's;
+- `modal_K`: LinearBeam modal_projection on, inout_coords 'modes', num_modes = 9 + K: SHARPy
+  projects the beam (its FlexDynamic.update_modal: the eigenvectors of M^-1 K of Modal's matrices,
+  before the gravity, follower-force and aerodynamic stiffness terms are added) on its 9 rigid-body
+  DOFs (A-frame velocity, angular velocity, Euler angles; eigenvalue zero) and the K lowest elastic
+  modes. K = 0 is the aircraft frozen in its trimmed shape (the rigid body, its inertia and its
+  lattice about the deformed shape), with the wake states;
+- every variant also residualised on its aerodynamic states (`..._qs`: the discrete-time steady
+  response of the lattice and its wake to the beam's displacements and velocities, x_a = (I -
+  A_aa)^-1 A_ab x_b, the quasi-steady aerodynamics of this project's frozen_shape_roots);
+- `remove_dofs_eta`: LinearBeam remove_dofs ['eta'] (kept as the error SHARPy 2.4 raises, if any).
+Writes <out>/hale_aircraft_linear_variants.json (the roots of each variant identified as above,
+SHARPy's Modal at trim: frequencies, M / C / K and eigenvectors in <work>/modal_at_trim.npz).
 """
 import argparse
 import json
@@ -384,6 +402,9 @@ def run_inside(job):
     data_model = neutral_model(fem, aero, gen)
     data_model["sharpy_version"] = sharpy.version.__version__ if hasattr(sharpy.version, "__version__") else "2.4"
     c = settings(gen, route, name, job["wake"], job["newmark_damp"])
+    variants = job.get("variants") or []
+    if variants:
+        c["SHARPy"]["flow"] = c["SHARPy"]["flow"][:c["SHARPy"]["flow"].index("Modal") + 1]
     write_config(c, route / f"{name}.sharpy")
     t0 = time.perf_counter()
     data = sharpy.sharpy_main.main(["", str(route / f"{name}.sharpy")])
@@ -391,6 +412,17 @@ def run_inside(job):
     trimmed = np.loadtxt(route / "output" / name / "statictrim" / "trim_values.txt")
     iterations = (route / "output" / name / "statictrim" / "trim_iterations.txt").read_text()
     alpha, gamma, thrust = trimmed
+    if variants:
+        b_half = float(data_model["lifting_surfaces"][0]["tip_node_position_A_m"][1])
+        out = run_linear_variants(data, c, gen, b_half, variants, route)
+        out.update({"sharpy_version": data_model["sharpy_version"],
+                    "trim": {"alpha_deg": float(np.degrees(alpha)), "elevator_deg": float(np.degrees(gamma - alpha)),
+                             "thrust_N": float(thrust)},
+                    "mesh": {"n_elem_multiplier": job["multiplier"], "chordwise_panels": job["chordwise"],
+                             "wake_panels": job["wake"], "newmark_damp": job["newmark_damp"]},
+                    "stiffness_factor": job.get("stiffness_factor", 1.0), "flow_wall_time_s": wall,
+                    "work_folder": str(route)})
+        return out, data_model
     ss = data.linear.ss
     A_dense = np.asarray(ss.A.todense()) if hasattr(ss.A, "todense") else np.asarray(ss.A)
     np.savez(route / "linear_system.npz", A=A_dense, dt=ss.dt,
@@ -426,6 +458,163 @@ def run_inside(job):
     return result, data_model
 
 
+# ---------------------------------------------------------------- linear variants (inside SHARPy's venv)
+BEAM_STATE_NAMES = ("eta", "beta_bar", "eta_dot", "beta", "q", "q_dot")
+
+
+def nodal_rows_and_vectors(ss, vecs, U=None):
+    """Eigenvectors of the coupled system in the nodal layout ('eta', 'beta_bar', 'eta_dot',
+    'beta' rows as in rigid_vector / describe): unchanged for a nodal beam; for a modal beam
+    (states 'q', 'q_dot') the nodal displacements and velocities U q, U q_dot (U: num_dof x modes,
+    the flexible DOFs then the 9 rigid ones)."""
+    rows = rigid_state_rows(ss)
+    if "q" not in rows:
+        return rows, vecs
+    n_flex = U.shape[0] - 9
+    q, q_dot = U @ vecs[rows["q"]], U @ vecs[rows["q_dot"]]
+    aero = np.concatenate([r for n, r in rows.items() if n not in BEAM_STATE_NAMES] or [np.zeros(0, int)])
+    blocks = [vecs[aero], q[:n_flex], q[n_flex:], q_dot[:n_flex], q_dot[n_flex:]]
+    sizes = [aero.size, n_flex, 9, n_flex, 9]
+    first = np.concatenate([[0], np.cumsum(sizes)])
+    new_rows = {"aero": np.arange(first[0], first[1])} if aero.size else {}
+    for k, name in enumerate(("eta", "beta_bar", "eta_dot", "beta")):
+        new_rows[name] = np.arange(first[k + 1], first[k + 2])
+    return new_rows, np.vstack(blocks)
+
+
+def residualise_aero(A, rows):
+    """Quasi-steady reduction of the coupled discrete-time system: the aerodynamic states at their
+    steady value for the current beam state, x_a = (I - A_aa)^-1 A_ab x_b; returns the beam block
+    A_bb + A_ba (I - A_aa)^-1 A_ab and the beam rows renumbered."""
+    beam_names = [n for n in rows if n in BEAM_STATE_NAMES]
+    b = np.concatenate([rows[n] for n in beam_names])
+    a = np.setdiff1d(np.arange(A.shape[0]), b)
+    A_qs = A[np.ix_(b, b)] + A[np.ix_(b, a)] @ np.linalg.solve(np.eye(a.size) - A[np.ix_(a, a)], A[np.ix_(a, b)])
+    new_rows, start = {}, 0
+    for n in beam_names:
+        new_rows[n] = np.arange(start, start + rows[n].size)
+        start += rows[n].size
+    return A_qs, new_rows
+
+
+def roots_of(A, dt, rows, u_inf, c_ref, b_half, U=None, cutoff_rad_s=20.0):
+    """Low-frequency continuous-time roots of a discrete-time system with rigid-body content,
+    identified as flight_modes does; rows: the state layout (name -> indices)."""
+    z, vecs = np.linalg.eig(A)
+    s = np.log(z.astype(complex)) / dt
+    keep = (np.abs(s.imag) < cutoff_rad_s) & (np.abs(s.real) < cutoff_rad_s) & (s.imag >= -1e-9)
+    fake = type("Layout", (), {})()
+    fake.state_variables = type("V", (), {})()
+    fake.state_variables.vector_variables = [type("Var", (), {"name": n, "first_position": int(r[0]),
+                                                              "size": int(r.size)})() for n, r in rows.items()]
+    nrows, nvecs = nodal_rows_and_vectors(fake, vecs[:, keep], U)
+    out = []
+    for j, k in enumerate(np.flatnonzero(keep)):
+        v = nvecs[:, j]
+        rig = rigid_vector(v, nrows)
+        if rig is None:
+            continue
+        out.append(describe(s[k], rig, u_inf, c_ref, b_half, v, nrows))
+    labels, _ = identify(out)
+    for m in out:
+        m.pop("_rigid_norm", None)
+    return labels, sorted(out, key=lambda m: m["wn_rad_s"])
+
+
+def modal_matrices_without_loads(data, tstep):
+    """Modal's M, C, K at tstep assembled again (xbeam3_asbly_dynamic, as Modal does) with the
+    applied forces set to zero: xbeam adds the follower-force stiffness of tstep's applied forces
+    (cbeam3_dqext; at the DynamicCoupled step they hold the aerodynamic loads mapped to the nodes
+    and the thrust, FollowerForce on) to its tangent; without loads K is the material and
+    geometric (internal-force) stiffness and the gyroscopic terms only."""
+    import sharpy.solvers._basestructural as basestructural
+    import sharpy.structure.utils.xbeamlib as xbeamlib
+    from sharpy.utils import settings as settings_utils
+    opts = basestructural._BaseStructural().settings_default
+    settings_utils.to_custom_types(opts, basestructural._BaseStructural().settings_types, opts)
+    unloaded = tstep.copy()
+    unloaded.steady_applied_forces[:] = 0.0
+    unloaded.unsteady_applied_forces[:] = 0.0
+    M, C, K, _ = xbeamlib.xbeam3_asbly_dynamic(data.structure, unloaded, opts)
+    return M, C, K
+
+
+def linear_variant_settings(base, variant):
+    import copy as _copy
+    c = _copy.deepcopy(base)
+    variant = variant.removesuffix("_noloadK")
+    beam = c["linear_system_settings"]["beam_settings"]
+    if variant.startswith("modal_"):
+        beam.update({"modal_projection": True, "inout_coords": "modes",
+                     "num_modes": 9 + int(variant.split("_")[1])})
+    elif variant == "remove_dofs_eta":
+        beam["remove_dofs"] = ["eta"]
+    elif variant != "nodal":
+        raise ValueError(variant)
+    return c
+
+
+def run_linear_variants(data, c, gen, b_half, variants, work):
+    """LinearAssembler once per variant about the flow's trimmed, flying state (module docstring)."""
+    import copy as _copy
+    import sharpy.utils.cout_utils as cout
+    from sharpy.utils import solver_interface
+    cout.cout_wrap.print_file = False      # sharpy_main closed its log file at the end of the flow
+    cout.cout_wrap.print_screen = False
+    tstep = data.structure.timestep_info[-1]
+    saved = {k: _copy.deepcopy(v) for k, v in tstep.modal.items()}
+    np.savez(Path(work) / "modal_at_trim.npz",
+             **{k: np.asarray(v) for k, v in saved.items() if isinstance(v, np.ndarray)},
+             pos=np.asarray(tstep.pos), psi=np.asarray(tstep.psi), quat=np.asarray(tstep.quat),
+             for_vel=np.asarray(tstep.for_vel), vdof=np.asarray(data.structure.vdof),
+             pos_ini=np.asarray(data.structure.ini_info.pos),
+             steady_applied_forces=np.asarray(tstep.steady_applied_forces))
+    u_inf, c_ref = float(gen["u_inf"]), float(gen["chord_main"])
+    out = {"modal_at_trim_rad_s": [float(abs(w)) for w in np.asarray(saved.get("freq_natural", []))]}
+    unloaded = None
+    if any(v.endswith("_noloadK") for v in variants):
+        unloaded = modal_matrices_without_loads(data, tstep)
+        np.savez(Path(work) / "modal_without_loads.npz", M=unloaded[0], C=unloaded[1], K=unloaded[2])
+    for variant in variants:
+        t0 = time.perf_counter()
+        for k, v in saved.items():
+            tstep.modal[k] = _copy.deepcopy(v)
+        if variant.endswith("_noloadK"):
+            tstep.modal["K"] = np.array(unloaded[2], order="F")
+        entry = {}
+        try:
+            solver = solver_interface.initialise_solver("LinearAssembler")
+            solver.initialise(data, custom_settings=linear_variant_settings(c["LinearAssembler"], variant))
+            data = solver.run()
+            ss = data.linear.ss
+            A = np.asarray(ss.A.todense()) if hasattr(ss.A, "todense") else np.asarray(ss.A)
+            rows = rigid_state_rows(ss)
+            beam_sys = data.linear.linear_system.beam.sys
+            U = np.asarray(beam_sys.U) if "q" in rows else None
+            labels, found = roots_of(A, ss.dt, rows, u_inf, c_ref, b_half, U)
+            A_qs, rows_qs = residualise_aero(A, rows)
+            labels_qs, found_qs = roots_of(A_qs, ss.dt, rows_qs, u_inf, c_ref, b_half, U)
+            entry = {"states": int(ss.states), "state_variables": {n: int(r.size) for n, r in rows.items()},
+                     "flight_modes": labels, "all_low_frequency_roots": found,
+                     "quasi_steady": {"states": int(A_qs.shape[0]), "flight_modes": labels_qs,
+                                      "all_low_frequency_roots": found_qs}}
+            if U is not None:
+                entry["elastic_modes_rad_s"] = [float(w) for w in np.asarray(beam_sys.freq_natural).real[9:]]
+            if variant == "nodal":
+                np.savez(Path(work) / "beam_matrices_nodal.npz", Mstr=beam_sys.Mstr, Cstr=beam_sys.Cstr,
+                         Kstr=beam_sys.Kstr,
+                         **{k: getattr(data.linear.linear_system, k) for k in ("Kss", "Krs", "Csr", "Crs", "Crr")
+                            if isinstance(getattr(data.linear.linear_system, k, None), np.ndarray)})
+        except Exception as exc:   # noqa: BLE001  (a SHARPy option that fails is a result)
+            import traceback
+            entry = {"error": f"{type(exc).__name__}: {exc}", "traceback": traceback.format_exc()[-3000:]}
+        entry["wall_time_s"] = time.perf_counter() - t0
+        out[variant] = entry
+        Path(work, "linear_variants_partial.json").write_text(json.dumps(out, indent=1))
+        print(f"variant {variant} done in {entry['wall_time_s']:.0f} s", flush=True)
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--multiplier", type=int, default=1, help="SHARPy's n_elem_multiplier (its test: 1)")
@@ -437,6 +626,16 @@ def main():
     ap.add_argument("--out", default=str(HERE / "results"))
     ap.add_argument("--data", default=str(HERE / "data"))
     ap.add_argument("--work", default=None, help="work folder (default: a temporary one)")
+    ap.add_argument("--modal-projection", type=int, nargs="+", default=None, metavar="K",
+                    help="linear variants on 9 rigid + K elastic modes (module docstring); 0: frozen shape")
+    ap.add_argument("--remove-dofs", choices=["eta"], default=None,
+                    help="also the linear variant with LinearBeam remove_dofs ['eta']")
+    ap.add_argument("--nodal-variant", action="store_true",
+                    help="with the variants, also the nodal default again (its roots beside them)")
+    ap.add_argument("--no-load-stiffness", action="store_true",
+                    help="the variants (nodal, modal) again with Modal's K assembled without the applied "
+                         "(aerodynamic, thrust) forces' follower stiffness")
+    ap.add_argument("--tag", default="", help="suffix of the variants' result file")
     ap.add_argument("--inside", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.inside:
@@ -453,6 +652,13 @@ def main():
         f"_x{args.multiplier}_M{args.chordwise}_w{args.wake}"
     if args.stiffness_factor != 1.0:
         suffix += f"_stiffness{args.stiffness_factor:g}"
+    variants = ([f"modal_{k}" for k in args.modal_projection or []]
+                + (["nodal"] if args.nodal_variant else [])
+                + (["remove_dofs_eta"] if args.remove_dofs else []))
+    if args.no_load_stiffness:
+        variants = [v + "_noloadK" for v in variants if v != "remove_dofs_eta"]
+    if variants:
+        suffix += "_linear_variants" + args.tag
     out = Path(args.out) / f"hale_aircraft{suffix}.json"
     data_path = Path(args.data) / "hale_aircraft.json"
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -460,7 +666,8 @@ def main():
     job = {"route": str(work / "hale"), "multiplier": args.multiplier, "chordwise": args.chordwise,
            "wake": args.wake, "newmark_damp": args.newmark_damp, "stiffness_factor": args.stiffness_factor,
            "result_path": str(out),
-           "data_path": str(data_path if not suffix else work / "hale_aircraft_data.json")}
+           "data_path": str(data_path if not suffix else work / "hale_aircraft_data.json"),
+           "variants": variants}
     (work / "job.json").write_text(json.dumps(job))
     python = SHARPY_VENV / "bin" / "python"
     if not python.exists():
@@ -474,6 +681,17 @@ def main():
     result = json.loads(out.read_text())
     result["wall_time_total_s"] = wall
     out.write_text(json.dumps(result, indent=1))
+    if variants:
+        for v in variants:
+            r = result[v]
+            if "error" in r:
+                print(f"{v}: {r['error']}")
+                continue
+            for tag, part in (("", r), (" qs", r["quasi_steady"])):
+                fm = part["flight_modes"]
+                print(f"{v}{tag}: " + ", ".join(f"{k} {m['real']:+.4f}{m['imag']:+.4f}j" for k, m in fm.items()))
+        print(f"wrote {out}")
+        return
     t = result["trim"]
     print(f"trim: alpha {t['alpha_deg']:.3f} deg, elevator {t['elevator_deg']:.3f} deg, thrust {t['thrust_N']:.3f} N"
           f" (generator: 4.31 / -2.08 / 6.16); SHARPy {result['wall_time_s']:.1f} s")

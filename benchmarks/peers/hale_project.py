@@ -26,6 +26,9 @@ factor so; a '_qs' tail: linearised quasi-steady, CoupledLinearSystem.quasi_stea
 model's aerodynamics; 'sharpy_mesh_qs' the flexible aircraft so), 'sharpy_mesh_wing_flexible' (fuselage, fin and tail plane rigid members,
 `rigid = true`: only the wing and its tips flexible), 'sharpy_mesh_wingx2' (the wing's section
 stiffness x 2, any factor so: the other members as the case).
+'sharpy_mesh_truncation' (as 'sharpy_mesh', and the coupled system projected on the six rigid-body
+motions and the k slowest elastic modes at trim, k = 0 ... all, with and without wake states:
+truncation_sweep, JSON `modal_truncation`; beside hale_aircraft.py --modal-projection).
 Each variant also gives the roots of the aircraft frozen in its trimmed shape (frozen_shape_roots:
 the rigid body with the deformed shape's quasi-steady aerodynamics).
 Writes <out>/hale_project.json (every variant, wall times, SHARPy's numbers beside them).
@@ -99,7 +102,7 @@ def variant_case(name):
         wing = case.data["sections"]["wing"]
         for key in ("EA", "GA_chord", "GA_flat", "GJ", "EI_flat", "EI_chord"):
             wing[key] *= float(name.removeprefix("sharpy_mesh_wingx"))
-    elif name not in ("sharpy_mesh", "sharpy_mesh_qs") and not name.startswith("sharpy_mesh_stiff"):
+    elif name not in ("sharpy_mesh", "sharpy_mesh_qs", "sharpy_mesh_truncation") and not name.startswith("sharpy_mesh_stiff"):
         raise SystemExit(f"unknown variant {name!r}")
     return case, SHARPY_ELEMENTS
 
@@ -155,6 +158,141 @@ def frozen_shape_roots(ff, system):
     return [[float(z.real), float(z.imag)] for z in lam]
 
 
+def structural_modes_at_trim(ff, system, R=None):
+    """(omega (m,), Phi (n_free, m)) the elastic modes of the structure about the trimmed shape,
+    no aerodynamics: the structural tangent system.structure.K (internal forces' geometric
+    stiffness, the weight's and the steady loads' follower stiffness as linearise_structure holds
+    them) and mass M on the mass-orthogonal complement of the rigid-body motions R, slowest first
+    (omega = sqrt of the eigenvalue's real part, signed: negative for a divergent one)."""
+    import scipy.linalg as sl
+    s = system.structure
+    R = ff.rigid_body_modes(system) if R is None else R
+    N = sl.null_space(R.T @ s.M)
+    mu, V = sl.eig(N.T @ s.K @ N, N.T @ s.M @ N)
+    order = np.argsort(mu.real)
+    mu, V = mu[order].real, V[:, order].real
+    return np.sign(mu) * np.sqrt(np.abs(mu)), N @ V
+
+
+def truncated_roots(ff, system, n_elastic, wake=True, cutoff_rad_s=20.0):
+    """Roots (as `roots`) of the coupled system projected (Galerkin) on the six rigid-body motions
+    of the trimmed shape and its n_elastic slowest elastic modes at trim (structural_modes_at_trim),
+    None: the whole structure. wake=False: the quasi-steady system (CoupledLinearSystem.quasi_steady:
+    no aerodynamic states); with n_elastic = 0 that is frozen_shape_roots. SHARPy's counterpart:
+    hale_aircraft.py --modal-projection (its 9 rigid-body DOFs and n_elastic modes of Modal)."""
+    import scipy.linalg as sl
+    sys_ = system if wake else system.quasi_steady()
+    R = ff.rigid_body_modes(sys_)
+    n = sys_.n_q
+    if n_elastic is None:
+        T = np.hstack([R, sl.null_space(R.T @ sys_.structure.M)])
+    else:
+        T = np.hstack([R, structural_modes_at_trim(ff, sys_, R)[1][:, :n_elastic]])
+    na = sys_.A.shape[0] - 2 * n
+    W = sl.block_diag(T, T, np.eye(na))
+    A, E = W.T @ sys_.A @ W, W.T @ sys_.E @ W
+    A[:, [0, 1, 3]] = 0.0           # the translations: no force depends on the position (FreeFlight._eigen)
+    lam, Z = sl.eig(A, E)
+    finite = np.isfinite(lam)
+    lam, Z = lam[finite], W @ Z[:, finite]
+    out = []
+    for k in np.flatnonzero((np.abs(lam.imag) < cutoff_rad_s) & (np.abs(lam.real) < cutoff_rad_s)
+                            & (lam.imag >= -1e-9) & (np.abs(lam) > NEUTRAL_RAD_S)):
+        rig, velocity_norm = rigid_vector(ff, sys_, Z[:, k])
+        d = sharpy_side.describe(lam[k], rig, 10.0, C_REF, B_HALF, Z[:, k], {})
+        d["rigid_participation"] = float(np.linalg.norm(rig[:6]) / max(velocity_norm, 1e-300))
+        out.append(d)
+    return out
+
+
+def truncation_sweep(ff, system, counts=(0, 2, 4, 6, 8, 12, 16, 24, None)):
+    """truncated_roots for each elastic mode count, with and without wake states: the labelled
+    roots (identify) of each, and the elastic frequencies at trim of the basis."""
+    omega, _ = structural_modes_at_trim(ff, system)
+    strip = lambda m: {k: v for k, v in m.items() if not k.startswith("_")}  # noqa: E731
+    out = {"elastic_modes_at_trim_rad_s": [float(w) for w in omega[:30]], "sweep": {}}
+    for k in counts:
+        entry = {}
+        for tag, wake in (("wake", True), ("quasi_steady", False)):
+            labels, _ = identify(truncated_roots(ff, system, k, wake))
+            entry[tag] = {m: [strip(v)["real"], strip(v)["imag"]] for m, v in labels.items()}
+        out["sweep"]["all" if k is None else str(k)] = entry
+    return out
+
+
+def _deformation_translations(u, r):
+    """u (N, 3, m) nodal translations of m modes at positions r (N, 3) with their least-squares
+    rigid-body part (a + b x (r - r_mean)) removed, flattened to (3 N, m): the shape of the
+    elastic deformation alone, independent of how a code moves its reference frame."""
+    d = r - r.mean(axis=0)
+    basis = np.zeros((r.shape[0], 3, 6))
+    basis[:, :, :3] = np.eye(3)
+    for j in range(3):
+        basis[:, :, 3 + j] = np.cross(np.eye(3)[j], d)
+    B = basis.reshape(-1, 6)
+    U = u.reshape(-1, u.shape[-1])
+    return U - B @ np.linalg.lstsq(B, U, rcond=None)[0]
+
+
+def sharpy_elastic_modes(M, K, vdof, pos, n_modes=12):
+    """SHARPy's free-free modes from Modal's M, K (its num_dof + 10 rigid-body DOFs: the
+    eigenvectors of M^-1 K as Modal solves them): (omega (m,), rigid-free nodal translations
+    (3 N, m)) of its n_modes slowest elastic ones (omega > 0.3 rad/s); node 0 (the A frame's
+    origin, no DOFs) moves with the frame only."""
+    mu, V = np.linalg.eig(np.linalg.solve(M, K))
+    omega = np.sqrt(np.abs(mu.real)) * np.sign(mu.real)
+    order = [k for k in np.argsort(np.abs(omega)) if abs(omega[k]) > 0.3][:n_modes]
+    u = np.zeros((pos.shape[0], 3, len(order)))
+    for node in range(pos.shape[0]):
+        if vdof[node] >= 0:
+            u[node] = V[6 * vdof[node]:6 * vdof[node] + 3][:, order].real
+    return omega[order].real, _deformation_translations(u, pos)
+
+
+def structure_beside_sharpy(ff, system, sharpy_matrices, n_modes=12, include_loads=True):
+    """The project's elastic modes at trim (structural_modes_at_trim; include_loads=False: the
+    structure linearised about the trimmed state without the applied loads' Jacobian) beside
+    SHARPy's Modal at trim, paired by MAC on the rigid-free nodal translations at the same 33
+    nodes (matched by undeformed position in SHARPy's A frame, which is the project's model
+    frame). sharpy_matrices: {name: (M, K)} with vdof, positions from modal_at_trim.npz."""
+    from mbs_wing.physics.linear import linearise_structure
+    model = ff.model
+    sys_ = system
+    if not include_loads:
+        from dataclasses import replace as _replace
+        ff.supports_active(False)
+        try:
+            sys_ = _replace(system, structure=linearise_structure(model, include_loads=False))
+        finally:
+            ff.supports_active(True)
+    omega, Phi = structural_modes_at_trim(ff, sys_)
+    omega, Phi = omega[:n_modes + 3], sys_.structure.expand(Phi[:, :n_modes + 3])
+    data = sharpy_matrices["_geometry"]
+    pos0, pos, vdof = data["pos_ini"], data["pos"], data["vdof"]
+    import exudyn as exu
+    nodes = sorted({n for h in model.members.values() for n in h.nodes})
+    ref = np.array([np.asarray(model.mbs.GetNodeParameter(n, "referenceCoordinates"))[:3] for n in nodes])
+    match = [nodes[int(np.argmin(np.linalg.norm(ref - p, axis=1)))] for p in pos0]
+    miss = max(float(np.min(np.linalg.norm(ref - p, axis=1))) for p in pos0)
+    u = np.stack([Phi[model.node_coordinate_indices(n)[:3]] for n in match])
+    project = _deformation_translations(u, pos)
+    out = {"node_match_max_distance_m": miss, "project_rad_s": [float(w) for w in omega],
+           "project_include_loads": include_loads, "sharpy": {}}
+    for name, (M, K) in sharpy_matrices.items():
+        if name.startswith("_"):
+            continue
+        w_s, shapes = sharpy_elastic_modes(M, K, vdof, pos, n_modes)
+        mac = (np.abs(shapes.T @ project) ** 2
+               / np.outer(np.einsum("ij,ij->j", shapes, shapes), np.einsum("ij,ij->j", project, project)))
+        pairs = []
+        for i in range(len(w_s)):
+            j = int(np.argmax(mac[i]))
+            pairs.append({"sharpy_rad_s": float(w_s[i]), "project_rad_s": float(omega[j]), "project_index": j,
+                          "mac": float(mac[i, j]), "project_over_sharpy_minus_1": float(omega[j] / w_s[i] - 1)})
+        out["sharpy"][name] = {"rad_s": [float(w) for w in w_s], "pairs": pairs, "mac": mac.tolist()}
+    return out
+
+
 def identify(found):
     """hale_aircraft.identify's labels and candidates, the roll being the slowest real lateral
     root led by p: SHARPy's script picks the p-led root of the largest rigid share of its whole
@@ -179,6 +317,7 @@ def run_variant(name):
     t_trim = time.perf_counter() - t0
     system = ff.linearise(trim.state)
     frozen = frozen_shape_roots(ff, system)
+    sweep = truncation_sweep(ff, system) if name == "sharpy_mesh_truncation" else None
     if name.endswith("_qs"):
         system = system.quasi_steady()
     t_lin = time.perf_counter() - t0
@@ -194,6 +333,7 @@ def run_variant(name):
                      "iterations": trim.iterations},
             "tip_deflections_m": {k: float(v) for k, v in trim.tip_deflection.items()},
             "frozen_shape_roots_quasi_steady": frozen,
+            **({"modal_truncation": sweep} if sweep else {}),
             "states": int(system.A.shape[0]),
             "flight_modes": {k: strip(v) for k, v in labels.items()},
             "candidates": {k: [strip(m) for m in v] for k, v in candidates.items()},

@@ -542,8 +542,11 @@ def modal_matrices_without_loads(data, tstep):
 def linear_variant_settings(base, variant):
     import copy as _copy
     c = _copy.deepcopy(base)
-    variant = variant.removesuffix("_noloadK")
     beam = c["linear_system_settings"]["beam_settings"]
+    if variant.endswith("_nogravity"):
+        beam["gravity"] = False
+        variant = variant.removesuffix("_nogravity")
+    variant = variant.removesuffix("_noloadK")
     if variant.startswith("modal_"):
         beam.update({"modal_projection": True, "inout_coords": "modes",
                      "num_modes": 9 + int(variant.split("_")[1])})
@@ -635,6 +638,8 @@ def main():
     ap.add_argument("--no-load-stiffness", action="store_true",
                     help="the variants (nodal, modal) again with Modal's K assembled without the applied "
                          "(aerodynamic, thrust) forces' follower stiffness")
+    ap.add_argument("--no-gravity", action="store_true",
+                    help="the variants again with LinearBeam gravity off (no linearised weight terms)")
     ap.add_argument("--tag", default="", help="suffix of the variants' result file")
     ap.add_argument("--inside", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -657,6 +662,8 @@ def main():
                 + (["remove_dofs_eta"] if args.remove_dofs else []))
     if args.no_load_stiffness:
         variants = [v + "_noloadK" for v in variants if v != "remove_dofs_eta"]
+    if args.no_gravity:
+        variants = [v + "_nogravity" for v in variants if v != "remove_dofs_eta"]
     if variants:
         suffix += "_linear_variants" + args.tag
     out = Path(args.out) / f"hale_aircraft{suffix}.json"

@@ -28,7 +28,8 @@ model's aerodynamics; 'sharpy_mesh_qs' the flexible aircraft so), 'sharpy_mesh_w
 stiffness x 2, any factor so: the other members as the case).
 'sharpy_mesh_truncation' (as 'sharpy_mesh', and the coupled system projected on the six rigid-body
 motions and the k slowest elastic modes at trim, k = 0 ... all, with and without wake states:
-truncation_sweep, JSON `modal_truncation`; beside hale_aircraft.py --modal-projection).
+truncation_sweep, JSON `modal_truncation`; beside hale_aircraft.py --modal-projection; and the
+structure at trim beside SHARPy's Modal at trim paired by MAC, structure_beside_sharpy).
 Each variant also gives the roots of the aircraft frozen in its trimmed shape (frozen_shape_roots:
 the rigid body with the deformed shape's quasi-steady aerodynamics).
 Writes <out>/hale_project.json (every variant, wall times, SHARPy's numbers beside them).
@@ -54,6 +55,10 @@ CASE = ROOT / "cases" / "hale_aircraft.toml"
 SHARPY = HERE / "results" / "hale_aircraft.json"
 SHARPY_X2 = HERE / "results" / "hale_aircraft_x2_M4_w20.json"
 SHARPY_M8 = HERE / "results" / "hale_aircraft_x1_M8_w40.json"
+#: SHARPy's Modal M, K at trim (and K without the applied loads' follower stiffness), nodes and DOF
+#: map: hale_aircraft.py --modal-projection ... [--no-load-stiffness] work folder's modal_at_trim.npz
+#: and modal_without_loads.npz
+SHARPY_MODAL_AT_TRIM = HERE / "data" / "hale_sharpy_modal_at_trim.npz"
 MODE_NAMES = ("phugoid", "short_period", "roll", "spiral", "dutch_roll")
 #: element count of the [aero] member (right_wing) giving SHARPy's 33 nodes (6 node intervals of 2 m)
 SHARPY_ELEMENTS = 6
@@ -270,7 +275,7 @@ def structure_beside_sharpy(ff, system, sharpy_matrices, n_modes=12, include_loa
     data = sharpy_matrices["_geometry"]
     pos0, pos, vdof = data["pos_ini"], data["pos"], data["vdof"]
     import exudyn as exu
-    nodes = sorted({n for h in model.members.values() for n in h.nodes})
+    nodes = list({int(n): n for h in model.members.values() for n in h.nodes}.values())
     ref = np.array([np.asarray(model.mbs.GetNodeParameter(n, "referenceCoordinates"))[:3] for n in nodes])
     match = [nodes[int(np.argmin(np.linalg.norm(ref - p, axis=1)))] for p in pos0]
     miss = max(float(np.min(np.linalg.norm(ref - p, axis=1))) for p in pos0)
@@ -278,9 +283,10 @@ def structure_beside_sharpy(ff, system, sharpy_matrices, n_modes=12, include_loa
     project = _deformation_translations(u, pos)
     out = {"node_match_max_distance_m": miss, "project_rad_s": [float(w) for w in omega],
            "project_include_loads": include_loads, "sharpy": {}}
-    for name, (M, K) in sharpy_matrices.items():
+    for name, matrices in sharpy_matrices.items():
         if name.startswith("_"):
             continue
+        M, K = matrices
         w_s, shapes = sharpy_elastic_modes(M, K, vdof, pos, n_modes)
         mac = (np.abs(shapes.T @ project) ** 2
                / np.outer(np.einsum("ij,ij->j", shapes, shapes), np.einsum("ij,ij->j", project, project)))
@@ -318,6 +324,11 @@ def run_variant(name):
     system = ff.linearise(trim.state)
     frozen = frozen_shape_roots(ff, system)
     sweep = truncation_sweep(ff, system) if name == "sharpy_mesh_truncation" else None
+    if sweep and SHARPY_MODAL_AT_TRIM.exists():
+        d = np.load(SHARPY_MODAL_AT_TRIM)
+        sweep["structure_beside_sharpy"] = structure_beside_sharpy(ff, system, {
+            "_geometry": {k: d[k] for k in ("pos_ini", "pos", "vdof")}, "modal_at_trim": (d["M"], d["K"]),
+            "modal_at_trim_without_applied_loads": (d["M"], d["K_without_applied_loads"])})
     if name.endswith("_qs"):
         system = system.quasi_steady()
     t_lin = time.perf_counter() - t0

@@ -11,6 +11,16 @@ its five classical modes, with the wake as long as SHARPy's (20 panels of 0.25 m
 long wake (1000 mean chords). Beside it: SHARPy's trim and modes with every stiffness x 1e4
 (results/hale_aircraft_stiffness10000.json, from `hale_aircraft.py --stiffness-factor 1e4`).
 Writes <out>/hale_aircraft_rigid_model.json and prints both.
+
+    ... hale_rigid_model.py --deformed [--out benchmarks/peers/results]
+
+builds the same classical model on SHARPy's trimmed, deformed shape instead (its node positions
+at trim in its A frame, results/hale_sharpy_deformation.json: the lattice's stations on the
+deformed beam axes, flat sections, their normals perpendicular to the deformed local span, the
+mass properties of the deformed elements), re-trimmed as a rigid body (alpha, elevator): a third,
+independent estimate of the frozen-shape roots of both codes (hale_aircraft.py
+--modal-projection 0, hale_project.truncated_roots(..., 0)). Writes
+<out>/hale_aircraft_rigid_model_deformed.json.
 """
 import argparse
 import json
@@ -29,12 +39,12 @@ from independent_rigid_aircraft import (R_GB, RigidAircraft, flight_modes, stabi
 U0, RHO = 10.0, 1.225
 
 
-def rigid_model(model, wake_length):
+def rigid_model(model, wake_length, linear_gravity=9.81):
     t0 = time.perf_counter()
     alpha0, elevator, ac, mass, r_cm, J_A = trim_model(model, U0, RHO, wake_length=wake_length)
     lon, lat, F0, M0 = ac.derivatives()
     Ix, Iy, Iz, Izx = stability_axes_inertia(R_GB.T @ J_A @ R_GB, alpha0)
-    air = RigidAircraft(mass=mass, Ix=Ix, Iy=Iy, Iz=Iz, Izx=Izx, u0=U0)
+    air = RigidAircraft(mass=mass, Ix=Ix, Iy=Iy, Iz=Iz, Izx=Izx, u0=U0, g=linear_gravity)
     modes = flight_modes(air, lon, lat)
     out = {"wake_length_m": wake_length, "alpha_deg": float(np.degrees(alpha0)),
            "elevator_deg": float(np.degrees(elevator)), "induced_drag_N": float(-F0[0]),
@@ -46,16 +56,38 @@ def rigid_model(model, wake_length):
         for i, mm in enumerate(m if isinstance(m, list) else [m]):
             key = name if not isinstance(m, list) else f"{name}_{i + 1}"
             out["modes"][key] = {"real": mm.eigenvalue.real, "imag": mm.eigenvalue.imag, "wn_rad_s": mm.wn,
-                                 "damping_ratio": mm.damping_ratio}
+                                 "damping_ratio": mm.damping_ratio if abs(mm.eigenvalue) > 0 else None}
     out["wall_time_s"] = time.perf_counter() - t0
     return out
+
+
+def main_deformed(model, out_dir):
+    shape = json.loads((out_dir / "hale_sharpy_deformation.json").read_text())["sharpy"]
+    deformed = dict(model, nodes_A_m=shape["deformed_pos_A_m"])
+    result = {"model": "SHARPy HALE aircraft as a rigid body in SHARPy's trimmed shape "
+                       "(benchmarks/peers/data/hale_aircraft.json, nodes from results/hale_sharpy_deformation.json)",
+              "u_inf_m_s": U0, "rho_kg_m3": RHO,
+              "independent": {"wake_5m": rigid_model(deformed, 5.0), "undeformed_wake_5m": rigid_model(model, 5.0),
+                              "wake_5m_no_gravity_terms": rigid_model(deformed, 5.0, linear_gravity=0.0)},
+              "note": "wake_5m_no_gravity_terms: the same trim, the small-perturbation equations without "
+                      "their weight terms (g = 0), as SHARPy's LinearBeam with gravity off"}
+    out = out_dir / "hale_aircraft_rigid_model_deformed.json"
+    out.write_text(json.dumps(result, indent=1))
+    for label, r in result["independent"].items():
+        print(f"independent, {label}: alpha {r['alpha_deg']:.3f} deg, elevator {r['elevator_deg']:.3f} deg")
+        for k, m in r["modes"].items():
+            print(f"  {k:>14}: {m['real']:+.4f} {m['imag']:+.4f}j rad/s")
+    print(f"wrote {out}")
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default=str(HERE / "results"))
+    ap.add_argument("--deformed", action="store_true", help="on SHARPy's deformed shape at trim")
     args = ap.parse_args()
     model = json.loads((HERE / "data" / "hale_aircraft.json").read_text())
+    if args.deformed:
+        return main_deformed(model, Path(args.out))
     result = {"model": "SHARPy HALE aircraft as a rigid body (benchmarks/peers/data/hale_aircraft.json)",
               "u_inf_m_s": U0, "rho_kg_m3": RHO,
               "independent": {"wake_5m": rigid_model(model, 5.0), "wake_long": rigid_model(model, None)}}

@@ -640,6 +640,8 @@ def main():
                          "(aerodynamic, thrust) forces' follower stiffness")
     ap.add_argument("--no-gravity", action="store_true",
                     help="the variants again with LinearBeam gravity off (no linearised weight terms)")
+    ap.add_argument("--also-no-gravity", action="store_true",
+                    help="the variants both with and without LinearBeam gravity")
     ap.add_argument("--tag", default="", help="suffix of the variants' result file")
     ap.add_argument("--inside", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -664,6 +666,8 @@ def main():
         variants = [v + "_noloadK" for v in variants if v != "remove_dofs_eta"]
     if args.no_gravity:
         variants = [v + "_nogravity" for v in variants if v != "remove_dofs_eta"]
+    elif args.also_no_gravity:
+        variants = variants + [v + "_nogravity" for v in variants if v != "remove_dofs_eta"]
     if variants:
         suffix += "_linear_variants" + args.tag
     out = Path(args.out) / f"hale_aircraft{suffix}.json"

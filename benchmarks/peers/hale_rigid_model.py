@@ -68,7 +68,8 @@ def main_deformed(model, out_dir):
                        "(benchmarks/peers/data/hale_aircraft.json, nodes from results/hale_sharpy_deformation.json)",
               "u_inf_m_s": U0, "rho_kg_m3": RHO,
               "independent": {"wake_5m": rigid_model(deformed, 5.0), "undeformed_wake_5m": rigid_model(model, 5.0),
-                              "wake_5m_no_gravity_terms": rigid_model(deformed, 5.0, linear_gravity=0.0)},
+                              "wake_5m_no_gravity_terms": rigid_model(deformed, 5.0, linear_gravity=0.0),
+                              "undeformed_wake_5m_no_gravity_terms": rigid_model(model, 5.0, linear_gravity=0.0)},
               "note": "wake_5m_no_gravity_terms: the same trim, the small-perturbation equations without "
                       "their weight terms (g = 0), as SHARPy's LinearBeam with gravity off"}
     out = out_dir / "hale_aircraft_rigid_model_deformed.json"

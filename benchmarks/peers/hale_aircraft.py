@@ -543,6 +543,7 @@ def linear_variant_settings(base, variant):
     import copy as _copy
     c = _copy.deepcopy(base)
     beam = c["linear_system_settings"]["beam_settings"]
+    variant = variant.removesuffix("_eulerNED")
     if variant.endswith("_nogravity"):
         beam["gravity"] = False
         variant = variant.removesuffix("_nogravity")
@@ -584,6 +585,14 @@ def run_linear_variants(data, c, gen, b_half, variants, work):
             tstep.modal[k] = _copy.deepcopy(v)
         if variant.endswith("_noloadK"):
             tstep.modal["K"] = np.array(unloaded[2], order="F")
+        import sharpy.utils.algebra as algebra
+        deuler_dt = algebra.deuler_dt
+        if variant.endswith("_eulerNED"):
+            # the Euler-angle propagation of the linear rigid-body equations (FlexDynamic's
+            # Theta_dot = T(Theta) w_A) with algebra.deuler_dt_NED, the inverse of the map
+            # w_A(Theta_dot) of algebra.euler2rot (which the gravity and projection terms use);
+            # algebra.deuler_dt has the opposite sign on its tan(theta) and sin(phi) couplings
+            algebra.deuler_dt = algebra.deuler_dt_NED
         entry = {}
         try:
             solver = solver_interface.initialise_solver("LinearAssembler")
@@ -611,11 +620,31 @@ def run_linear_variants(data, c, gen, b_half, variants, work):
         except Exception as exc:   # noqa: BLE001  (a SHARPy option that fails is a result)
             import traceback
             entry = {"error": f"{type(exc).__name__}: {exc}", "traceback": traceback.format_exc()[-3000:]}
+        algebra.deuler_dt = deuler_dt
         entry["wall_time_s"] = time.perf_counter() - t0
         out[variant] = entry
         Path(work, "linear_variants_partial.json").write_text(json.dumps(out, indent=1))
         print(f"variant {variant} done in {entry['wall_time_s']:.0f} s", flush=True)
     return out
+
+
+def euler_kinematics_check(euler=(0.02, np.deg2rad(4.33), 0.03), h=1e-7):
+    """(inside SHARPy's venv) SHARPy's linear Euler-angle propagation against its own rotation
+    matrix: algebra.euler2rot(Theta) maps A-frame components to G (the gravity and projection
+    terms of LinearBeam use it so), so the angular velocity in A of an Euler-angle rate is
+    w_A = E(Theta) Theta_dot with skew(E[:, k]) = C^T dC/dTheta_k (central differences); the
+    propagation Theta_dot = T w_A needs T = E^-1. Returns E^-1 and SHARPy's algebra.deuler_dt and
+    algebra.deuler_dt_NED at Theta."""
+    import sharpy.utils.algebra as algebra
+    e = np.asarray(euler, float)
+    C = algebra.euler2rot(e)
+    E = np.zeros((3, 3))
+    for k in range(3):
+        dC = (algebra.euler2rot(e + h * np.eye(3)[k]) - algebra.euler2rot(e - h * np.eye(3)[k])) / (2 * h)
+        W = C.T @ dC
+        E[:, k] = [W[2, 1], W[0, 2], W[1, 0]]
+    return {"euler_rad": e.tolist(), "inverse_of_euler2rot_rate_map": np.linalg.inv(E).tolist(),
+            "deuler_dt": algebra.deuler_dt(e).tolist(), "deuler_dt_NED": algebra.deuler_dt_NED(e).tolist()}
 
 
 def main():
@@ -642,9 +671,19 @@ def main():
                     help="the variants again with LinearBeam gravity off (no linearised weight terms)")
     ap.add_argument("--also-no-gravity", action="store_true",
                     help="the variants both with and without LinearBeam gravity")
+    ap.add_argument("--also-euler-ned", action="store_true",
+                    help="the variants also with the linear Euler-angle propagation of algebra.deuler_dt_NED "
+                         "(consistent with algebra.euler2rot) instead of algebra.deuler_dt")
     ap.add_argument("--tag", default="", help="suffix of the variants' result file")
+    ap.add_argument("--check-euler", action="store_true",
+                    help="(run with SHARPy's interpreter) print its Euler-angle propagation beside the "
+                         "inverse of its rotation matrix's rate map (euler_kinematics_check) and stop")
     ap.add_argument("--inside", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.check_euler:
+        for k, v in euler_kinematics_check().items():
+            print(k, np.round(np.asarray(v), 5).tolist())
+        return
     if args.inside:
         job = json.loads(Path(args.inside).read_text())
         result, data_model = run_inside(job)
@@ -666,7 +705,9 @@ def main():
         variants = [v + "_noloadK" for v in variants if v != "remove_dofs_eta"]
     if args.no_gravity:
         variants = [v + "_nogravity" for v in variants if v != "remove_dofs_eta"]
-    elif args.also_no_gravity:
+    if args.also_euler_ned:
+        variants = variants + [v + "_eulerNED" for v in variants if v != "remove_dofs_eta"]
+    if args.also_no_gravity:
         variants = variants + [v + "_nogravity" for v in variants if v != "remove_dofs_eta"]
     if variants:
         suffix += "_linear_variants" + args.tag

@@ -33,19 +33,34 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent.parent / "tests"))
 
-from independent_rigid_aircraft import (R_GB, RigidAircraft, flight_modes, stability_axes_inertia,  # noqa: E402
-                                        trim_model)
+from independent_rigid_aircraft import (R_GB, RigidAircraft, flight_modes, lateral_matrix,  # noqa: E402
+                                        lateral_modes, stability_axes_inertia, trim_model)
 
 U0, RHO = 10.0, 1.225
 
 
-def rigid_model(model, wake_length, linear_gravity=9.81):
+def sharpy_euler_kinematics(A_lat, theta_body):
+    """The lateral state matrix (v, p, r, phi; stability axes) with the bank-angle kinematics of
+    SHARPy 2.4's linearised rigid-body equations: its algebra.deuler_dt gives, in body axes pitched
+    by theta_body, phi_dot = p_b - tan(theta) r_b where the rotation matrix it is used with
+    (algebra.euler2rot) gives phi_dot = p_b + tan(theta) r_b; the difference -2 tan(theta) r_b with
+    r_b = sin(theta) p_s + cos(theta) r_s is added to the phi row. A diagnostic, no parameter."""
+    A = np.array(A_lat, float)
+    t = np.tan(theta_body)
+    A[3, 1] += -2.0 * t * np.sin(theta_body)
+    A[3, 2] += -2.0 * t * np.cos(theta_body)
+    return A
+
+
+def rigid_model(model, wake_length, linear_gravity=9.81, sharpy_kinematics_theta=None):
     t0 = time.perf_counter()
     alpha0, elevator, ac, mass, r_cm, J_A = trim_model(model, U0, RHO, wake_length=wake_length)
     lon, lat, F0, M0 = ac.derivatives()
     Ix, Iy, Iz, Izx = stability_axes_inertia(R_GB.T @ J_A @ R_GB, alpha0)
     air = RigidAircraft(mass=mass, Ix=Ix, Iy=Iy, Iz=Iz, Izx=Izx, u0=U0, g=linear_gravity)
     modes = flight_modes(air, lon, lat)
+    if sharpy_kinematics_theta is not None:
+        modes.update(lateral_modes(sharpy_euler_kinematics(lateral_matrix(air, lat), sharpy_kinematics_theta)))
     out = {"wake_length_m": wake_length, "alpha_deg": float(np.degrees(alpha0)),
            "elevator_deg": float(np.degrees(elevator)), "induced_drag_N": float(-F0[0]),
            "mass_kg": mass, "centre_of_mass_A_m": r_cm.tolist(),
@@ -61,6 +76,11 @@ def rigid_model(model, wake_length, linear_gravity=9.81):
     return out
 
 
+def sharpy_alpha(out_dir, suffix):
+    """SHARPy's trim angle of attack (deg) at the test's mesh (suffix '' flexible, '_stiffness10000')."""
+    return json.loads((out_dir / f"hale_aircraft{suffix}.json").read_text())["trim"]["alpha_deg"]
+
+
 def main_deformed(model, out_dir):
     shape = json.loads((out_dir / "hale_sharpy_deformation.json").read_text())["sharpy"]
     deformed = dict(model, nodes_A_m=shape["deformed_pos_A_m"])
@@ -69,7 +89,11 @@ def main_deformed(model, out_dir):
               "u_inf_m_s": U0, "rho_kg_m3": RHO,
               "independent": {"wake_5m": rigid_model(deformed, 5.0), "undeformed_wake_5m": rigid_model(model, 5.0),
                               "wake_5m_no_gravity_terms": rigid_model(deformed, 5.0, linear_gravity=0.0),
-                              "undeformed_wake_5m_no_gravity_terms": rigid_model(model, 5.0, linear_gravity=0.0)},
+                              "undeformed_wake_5m_no_gravity_terms": rigid_model(model, 5.0, linear_gravity=0.0),
+                              "wake_5m_sharpy_euler_kinematics": rigid_model(
+                                  deformed, 5.0, sharpy_kinematics_theta=np.radians(sharpy_alpha(out_dir, ""))),
+                              "undeformed_wake_5m_sharpy_euler_kinematics": rigid_model(
+                                  model, 5.0, sharpy_kinematics_theta=np.radians(sharpy_alpha(out_dir, "_stiffness10000")))},
               "note": "wake_5m_no_gravity_terms: the same trim, the small-perturbation equations without "
                       "their weight terms (g = 0), as SHARPy's LinearBeam with gravity off"}
     out = out_dir / "hale_aircraft_rigid_model_deformed.json"

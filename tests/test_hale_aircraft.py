@@ -251,22 +251,22 @@ ROLL_CAUSE = ("SHARPy's time step: at dt 0.0125 s (M = 8) its roll root is -3.19
               "one's -3.267 (-3.244 at M = 8: 1.5 % apart); extrapolated to dt -> 0 (first order) -3.354; the four "
               "slowest roll-led real roots correspond: -3.27 / -7.68 / -9.58 / -11.5 against SHARPy's -3.04 / -7.24 / "
               "-9.19 / -10.76")
-DUTCH_ROLL_CAUSE = ("flexibility, in the linearised flexible dynamics of the wing: in the rigid limit (stiffness x 1e4, "
-                    "both with wake states) this Dutch roll is -1.194 +- 0.805i, 1.1 % in frequency and 4.4 % in damping "
-                    "ratio from SHARPy's -1.262 +- 0.726i, and quasi-steady 0.7 % from the classical rigid model; the "
-                    "static shape at trim agrees (wing kink deflection 2.721 m against SHARPy's 2.756 m, tip 3.894 / "
-                    "3.938 m); the wing alone makes all of the flexible effect (fuselage, fin and tail plane rigid: "
-                    "-0.4 % in frequency); flexibility lowers the frequency by 40 % in SHARPy, by 20 % here, of which "
-                    "-15 % is the deformed shape (the aircraft frozen in its trimmed shape, quasi-steady: "
-                    "-0.973 +- 0.683i) and -5.7 % the elastic motion: the same shape would leave some -30 % to the "
-                    "elastic motion in SHARPy. Which of the two linearisations of the deformed wing's elastic "
-                    "motion is right is open")
-SPIRAL_CAUSE = ("flexibility again, and a rigid-limit spiral SHARPy does not share: this root, -0.391 rad/s, has the "
-                "make-up of SHARPy's -1.127 (led by the heading, sideslip and bank); in the rigid limit it is -0.018 "
-                "rad/s (-0.0176 quasi-steady), near the classical rigid model's -0.019, while SHARPy's is -0.143 (7.4 x "
-                "the classical): part of the residual is on SHARPy's side; the wing's flexibility makes it 21 x faster "
-                "here, all of it the deformed shape (frozen in its trimmed shape, quasi-steady: -0.400 rad/s), 8 x "
-                "in SHARPy")
+DUTCH_ROLL_CAUSE = ("SHARPy 2.4's linear Euler-angle propagation: its LinearBeam (use_euler) propagates the Euler "
+                    "angles with algebra.deuler_dt, which is not the inverse of the angular-velocity map of the "
+                    "rotation matrix algebra.euler2rot its weight terms use (the tan(theta) and sin(phi) couplings "
+                    "have the opposite sign; algebra.deuler_dt_NED is the inverse: hale_aircraft.py --check-euler). "
+                    "The gap is whole in the aircraft frozen in its trimmed shape (this code -1.034 +- 0.690i, SHARPy "
+                    "-0.757 +- 0.491i; the classical rigid model on SHARPy's deformed shape -0.979 +- 0.705i "
+                    "quasi-steady, this code's 0.1 % from it); without the linearised weight SHARPy's frozen shape "
+                    "meets the classical model (0.4 %), and the classical model with SHARPy's kinematics reproduces "
+                    "SHARPy's rigid-limit and frozen-shape roots. With deuler_dt_NED swapped into SHARPy "
+                    "(results/hale_aircraft_linear_variants_eulerNED.json) this Dutch roll is -5.7 % in frequency "
+                    "from SHARPy's -1.061 +- 0.642i, +2.0 % quasi-steady (the wake states' share: +11 % in SHARPy, "
+                    "+3 % here, in the rigid limit alike)")
+SPIRAL_CAUSE = ("SHARPy 2.4's linear Euler-angle propagation (DUTCH_ROLL_CAUSE): with algebra.deuler_dt_NED swapped "
+                "into SHARPy its spiral is -0.396 rad/s flexible (this one -0.378, -4.5 %) and -0.0199 in the rigid "
+                "limit (the classical model's -0.0193); with its deuler_dt the classical model reproduces SHARPy's "
+                "rigid-limit -0.143 (-0.141)")
 
 
 @pytest.mark.slow
@@ -306,6 +306,49 @@ def test_hale_dutch_roll_frequency_matches_sharpy(flexible):
 def test_hale_dutch_roll_frequency_regression(flexible):
     """Today's Dutch roll, +34.2 % off SHARPy's in frequency (DUTCH_ROLL_CAUSE)."""
     assert _residual(flexible, "dutch_roll", 0) == pytest.approx(0.342, abs=0.01)
+
+
+SHARPY_EULER_NED = json.loads((PEERS / "results" / "hale_aircraft_linear_variants_eulerNED.json").read_text())
+
+
+def _sharpy_euler_ned(name):
+    """SHARPy's root with its linear Euler-angle propagation made consistent with its rotation
+    matrix (algebra.deuler_dt_NED; variant nodal_eulerNED, same trim and model)."""
+    m = SHARPY_EULER_NED["nodal_eulerNED"]["flight_modes"][name]
+    return complex(m["real"], m["imag"])
+
+
+def _residual_euler_ned(result, name, part):
+    ours, theirs = (_frequency_and_damping(_root(result, name))[part],
+                    _frequency_and_damping(_sharpy_euler_ned(name))[part])
+    return ours / theirs - 1.0
+
+
+WAKE_SHARE_CAUSE = ("the wake states' share at the Dutch-roll frequency: they raise SHARPy's Dutch-roll frequency "
+                    "by 11 % (frozen shape, flexible and rigid limit alike), this code's by 3 %; quasi-steady the two "
+                    "are +2.0 % / -0.7 % apart flexible, -0.5 % / -0.4 % in the rigid limit. Both run the 5 m wake "
+                    "(SHARPy's discrete in time, dt = 0.025 s)")
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=WAKE_SHARE_CAUSE)
+def test_hale_dutch_roll_frequency_matches_sharpy_consistent_euler(flexible):
+    """Dutch-roll frequency against SHARPy's with algebra.deuler_dt_NED (1.240 rad/s): acceptance 5 %."""
+    assert abs(_residual_euler_ned(flexible, "dutch_roll", 0)) <= 0.05
+
+
+@pytest.mark.slow
+def test_hale_dutch_roll_frequency_consistent_euler_regression(flexible):
+    """Today's Dutch roll, -5.7 % in frequency off SHARPy's with deuler_dt_NED (WAKE_SHARE_CAUSE)."""
+    assert _residual_euler_ned(flexible, "dutch_roll", 0) == pytest.approx(-0.057, abs=0.005)
+
+
+@pytest.mark.slow
+def test_hale_dutch_roll_damping_and_spiral_match_sharpy_consistent_euler(flexible):
+    """Dutch-roll damping ratio (SHARPy with deuler_dt_NED: 0.856) and spiral (-0.396 rad/s):
+    acceptance 10 % and 5 %; measured -4.6 % and -4.5 %."""
+    assert abs(_residual_euler_ned(flexible, "dutch_roll", 1)) <= 0.10
+    assert abs(_residual_euler_ned(flexible, "spiral", 0)) <= 0.05
 
 
 @pytest.mark.slow

@@ -10,7 +10,7 @@ import pytest
 from aero.lattice import ControlSurface, build_lattice_from_planform, build_lattice_from_sections
 from independent_rigid_aircraft import (R_GB, LateralDerivatives, LongitudinalDerivatives, RigidAircraft,
                                         VLMRigidAircraft, flight_modes, lateral_matrix, longitudinal_matrix,
-                                        longitudinal_modes, rigid_mass_properties, stability_axes_inertia,
+                                        lateral_modes, longitudinal_modes, rigid_mass_properties, stability_axes_inertia,
                                         trim_level_flight, trim_model)
 
 FT = 0.3048
@@ -305,3 +305,36 @@ def test_hale_rigid_trim_and_phugoid_match_sharpy_rigid_limit():
     ph = modes["phugoid"].eigenvalue
     assert ph.real == pytest.approx(-0.0582, rel=0.05)
     assert ph.imag == pytest.approx(0.2222, rel=0.01)
+
+
+def test_hale_rigid_lateral_modes_against_sharpy_with_either_euler_propagation():
+    """SHARPy 2.4's rigid limit (every stiffness x 1e4), quasi-steady (its coupled system
+    residualised on the lattice and wake states; benchmarks/peers/hale_aircraft.py
+    --stiffness-factor 1e4 --nodal-variant --also-euler-ned,
+    results/hale_aircraft_stiffness10000_linear_variants_eulerNED.json), beside this classical
+    model of the same lattice and mass:
+    - with SHARPy's linear Euler-angle propagation as it is (algebra.deuler_dt, which in the body
+      axes pitched by the trim angle theta gives phi_dot = p - tan(theta) r where its rotation
+      matrix algebra.euler2rot gives p + tan(theta) r): Dutch roll -1.1022 +- 0.6994i, spiral
+      -0.1430 rad/s. The classical model with that kinematics (the phi row changed by
+      -2 tan(theta) r_body, nothing else) predicts -1.0991 +- 0.7093i (+0.2 % in frequency, -0.5 %
+      in damping ratio) and -0.1414 (-1.1 %);
+    - with algebra.deuler_dt_NED swapped in (consistent with algebra.euler2rot): -1.1637 +- 0.7881i
+      and -0.0199; the classical model as it is: -1.1602 +- 0.7961i (+0.1 % / -0.4 %) and -0.0193
+      (-3 %).
+    Tolerances 1 % (frequency), 2 % (damping ratio), 3 % / 6 % (spiral)."""
+    alpha0, elevator, ac, mass, r_cm, J_A = trim_model(hale_model(), 10.0, 1.225, wake_length=5.0)
+    lon, lat, F0, M0 = ac.derivatives()
+    Ix, Iy, Iz, Izx = stability_axes_inertia(R_GB.T @ J_A @ R_GB, alpha0)
+    A = lateral_matrix(RigidAircraft(mass=mass, Ix=Ix, Iy=Iy, Iz=Iz, Izx=Izx, u0=10.0), lat)
+    theta = np.radians(3.976)               # SHARPy's trim angle of attack at x 1e4 (body axes pitch)
+    A_sharpy = A.copy()
+    A_sharpy[3, 1] += -2 * np.tan(theta) * np.sin(theta)      # r_body = sin(theta) p_s + cos(theta) r_s
+    A_sharpy[3, 2] += -2 * np.tan(theta) * np.cos(theta)
+    for matrix, dutch_roll, spiral, tol_spiral in ((A_sharpy, -1.1022 + 0.6994j, -0.1430, 0.03),
+                                                   (A, -1.1637 + 0.7881j, -0.0199, 0.06)):
+        modes = lateral_modes(matrix)
+        lam = modes["dutch_roll"].eigenvalue
+        assert abs(lam) == pytest.approx(abs(dutch_roll), rel=0.01)
+        assert -lam.real / abs(lam) == pytest.approx(-dutch_roll.real / abs(dutch_roll), rel=0.02)
+        assert modes["spiral"].eigenvalue.real == pytest.approx(spiral, rel=tol_spiral)

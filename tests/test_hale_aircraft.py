@@ -326,8 +326,10 @@ def _residual_euler_ned(result, name, part):
 
 WAKE_SHARE_CAUSE = ("the wake states' share at the Dutch-roll frequency: they raise SHARPy's Dutch-roll frequency "
                     "by 11 % (frozen shape, flexible and rigid limit alike), this code's by 3 %; quasi-steady the two "
-                    "are +2.0 % / -0.7 % apart flexible, -0.5 % / -0.4 % in the rigid limit. Both run the 5 m wake "
-                    "(SHARPy's discrete in time, dt = 0.025 s)")
+                    "are +2.0 % / -0.7 % apart flexible, -0.5 % / -0.4 % in the rigid limit. SHARPy's wake is "
+                    "discrete in time (dt = 0.025 s) and its share is its time step: at dt / 2 (8 chordwise, 40 wake "
+                    "panels, results/hale_aircraft_x1_M8_w40_linear_variants_eulerNED.json) its Dutch roll is "
+                    "1.192 rad/s (this one -1.9 %), extrapolated to dt -> 0 1.144 (this one +2.2 %)")
 
 
 @pytest.mark.slow

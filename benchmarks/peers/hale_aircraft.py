@@ -4,7 +4,9 @@ linear flight-dynamic eigenvalues about trim, as a peer reference for whole-airc
     SHARPY_VENV=~/.venvs/sharpy python benchmarks/peers/hale_aircraft.py
         [--multiplier 1] [--chordwise 4] [--wake 20] [--stiffness-factor 1]
         [--out benchmarks/peers/results] [--data benchmarks/peers/data] [--work DIR]
-        [--modal-projection K [K ...]] [--remove-dofs eta]
+        [--modal-projection K [K ...]] [--nodal-variant] [--remove-dofs eta] [--no-load-stiffness]
+        [--no-gravity | --also-no-gravity] [--also-euler-ned] [--tag TAG]
+    <SHARPy's python> benchmarks/peers/hale_aircraft.py --check-euler
 
 The model is SHARPy's own: its generator `sharpy/cases/coupled/simple_HALE/generate_hale.py`
 (the same model as its test `tests/coupled/dynamic/hale/generate_hale.py`, whose settings are
@@ -51,7 +53,11 @@ matrices, since SHARPy's FlexDynamic adds the Euler-angle and gravity terms into
 - every variant also residualised on its aerodynamic states (`..._qs`: the discrete-time steady
   response of the lattice and its wake to the beam's displacements and velocities, x_a = (I -
   A_aa)^-1 A_ab x_b, the quasi-steady aerodynamics of this project's frozen_shape_roots);
-- `remove_dofs_eta`: LinearBeam remove_dofs ['eta'] (kept as the error SHARPy 2.4 raises, if any).
+- `remove_dofs_eta`: LinearBeam remove_dofs ['eta'] (kept as the error SHARPy 2.4 raises, if any);
+- suffixes: `_noloadK` (`--no-load-stiffness`: Modal's K assembled again without the applied
+  forces, modal_matrices_without_loads), `_nogravity` (LinearBeam gravity off), `_eulerNED` (the
+  linear Euler-angle propagation with algebra.deuler_dt_NED, the inverse of algebra.euler2rot's
+  rate map, instead of algebra.deuler_dt: euler_kinematics_check, `--check-euler`).
 Writes <out>/hale_aircraft_linear_variants.json (the roots of each variant identified as above,
 SHARPy's Modal at trim: frequencies, M / C / K and eigenvectors in <work>/modal_at_trim.npz).
 """

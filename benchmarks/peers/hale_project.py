@@ -274,7 +274,6 @@ def structure_beside_sharpy(ff, system, sharpy_matrices, n_modes=12, include_loa
     omega, Phi = omega[:n_modes + 3], sys_.structure.expand(Phi[:, :n_modes + 3])
     data = sharpy_matrices["_geometry"]
     pos0, pos, vdof = data["pos_ini"], data["pos"], data["vdof"]
-    import exudyn as exu
     nodes = list({int(n): n for h in model.members.values() for n in h.nodes}.values())
     ref = np.array([np.asarray(model.mbs.GetNodeParameter(n, "referenceCoordinates"))[:3] for n in nodes])
     match = [nodes[int(np.argmin(np.linalg.norm(ref - p, axis=1)))] for p in pos0]

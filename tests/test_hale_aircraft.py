@@ -251,17 +251,24 @@ ROLL_CAUSE = ("SHARPy's time step: at dt 0.0125 s (M = 8) its roll root is -3.19
               "one's -3.267 (-3.244 at M = 8: 1.5 % apart); extrapolated to dt -> 0 (first order) -3.354; the four "
               "slowest roll-led real roots correspond: -3.27 / -7.68 / -9.58 / -11.5 against SHARPy's -3.04 / -7.24 / "
               "-9.19 / -10.76")
-DUTCH_ROLL_CAUSE = ("SHARPy's linearised system, not this one: SHARPy's own nonlinear simulation (DynamicCoupled "
-                    "from its trim through a lateral 1-cos gust, benchmarks/peers/hale_lateral_gust.py) flies its Dutch "
-                    "roll at -1.017 +- 0.636i (fitted to the free response), within 4.0 % in frequency and 3.7 % in "
-                    "damping ratio of this root, -0.940 +- 0.665i, while its linear root -0.702 +- 0.515i is 27 % "
-                    "below its own nonlinear response (test_hale_dutch_roll_and_spiral_match_sharpys_nonlinear_gust_"
-                    "response); in the rigid limit (stiffness x 1e4, both with wake states) the two linear Dutch rolls "
-                    "agree to 1.1 %, so SHARPy's linearisation departs where the wing's elastic motion enters")
-SPIRAL_CAUSE = ("SHARPy's linearised system again: its own nonlinear gust response has its spiral at -0.388 rad/s, "
-                "+0.7 % from this root (-0.391), while its linear root -1.127 is 2.9 times its own nonlinear one; "
-                "its rigid-limit linear spiral, -0.143 rad/s, is 7.4 times the classical rigid model's -0.019, which "
-                "this project's rigid limit meets within 5-9 %")
+DUTCH_ROLL_CAUSE = ("SHARPy 2.4's linear Euler-angle propagation: its LinearBeam (use_euler) propagates the Euler "
+                    "angles with algebra.deuler_dt, which is not the inverse of the angular-velocity map of the "
+                    "rotation matrix algebra.euler2rot its weight terms use (the tan(theta) and sin(phi) couplings "
+                    "have the opposite sign; algebra.deuler_dt_NED is the inverse: hale_aircraft.py --check-euler). "
+                    "The gap is whole in the aircraft frozen in its trimmed shape (this code -1.034 +- 0.690i, SHARPy "
+                    "-0.757 +- 0.491i; the classical rigid model on SHARPy's deformed shape -0.979 +- 0.705i "
+                    "quasi-steady, this code's 0.1 % from it); without the linearised weight SHARPy's frozen shape "
+                    "meets the classical model (0.4 %), and the classical model with SHARPy's kinematics reproduces "
+                    "SHARPy's rigid-limit and frozen-shape roots. With deuler_dt_NED swapped into SHARPy "
+                    "(results/hale_aircraft_linear_variants_eulerNED.json) this Dutch roll is -5.7 % in frequency "
+                    "from SHARPy's -1.061 +- 0.642i, +2.0 % quasi-steady (the wake states' share: +11 % in SHARPy, "
+                    "+3 % here, in the rigid limit alike). SHARPy's own nonlinear simulation (DynamicCoupled through "
+                    "a lateral gust, benchmarks/peers/hale_lateral_gust.py) flies its Dutch roll at -1.017 +- 0.636i, "
+                    "within 4 % of this root: the error is in SHARPy's linearisation only")
+SPIRAL_CAUSE = ("SHARPy 2.4's linear Euler-angle propagation (DUTCH_ROLL_CAUSE): with algebra.deuler_dt_NED swapped "
+                "into SHARPy its spiral is -0.396 rad/s flexible (this one -0.378, -4.5 %) and -0.0199 in the rigid "
+                "limit (the classical model's -0.0193); with its deuler_dt the classical model reproduces SHARPy's "
+                "rigid-limit -0.143 (-0.141); SHARPy's nonlinear gust response has its spiral at -0.388 rad/s")
 
 
 @pytest.mark.slow
@@ -301,6 +308,51 @@ def test_hale_dutch_roll_frequency_matches_sharpy(flexible):
 def test_hale_dutch_roll_frequency_regression(flexible):
     """Today's Dutch roll, +34.2 % off SHARPy's linear root in frequency (DUTCH_ROLL_CAUSE)."""
     assert _residual(flexible, "dutch_roll", 0) == pytest.approx(0.342, abs=0.01)
+
+
+SHARPY_EULER_NED = json.loads((PEERS / "results" / "hale_aircraft_linear_variants_eulerNED.json").read_text())
+
+
+def _sharpy_euler_ned(name):
+    """SHARPy's root with its linear Euler-angle propagation made consistent with its rotation
+    matrix (algebra.deuler_dt_NED; variant nodal_eulerNED, same trim and model)."""
+    m = SHARPY_EULER_NED["nodal_eulerNED"]["flight_modes"][name]
+    return complex(m["real"], m["imag"])
+
+
+def _residual_euler_ned(result, name, part):
+    ours, theirs = (_frequency_and_damping(_root(result, name))[part],
+                    _frequency_and_damping(_sharpy_euler_ned(name))[part])
+    return ours / theirs - 1.0
+
+
+WAKE_SHARE_CAUSE = ("the wake states' share at the Dutch-roll frequency: they raise SHARPy's Dutch-roll frequency "
+                    "by 11 % (frozen shape, flexible and rigid limit alike), this code's by 3 %; quasi-steady the two "
+                    "are +2.0 % / -0.7 % apart flexible, -0.5 % / -0.4 % in the rigid limit. SHARPy's wake is "
+                    "discrete in time (dt = 0.025 s) and its share is its time step: at dt / 2 (8 chordwise, 40 wake "
+                    "panels, results/hale_aircraft_x1_M8_w40_linear_variants_eulerNED.json) its Dutch roll is "
+                    "1.192 rad/s (this one -1.9 %), extrapolated to dt -> 0 1.144 (this one +2.2 %)")
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=WAKE_SHARE_CAUSE)
+def test_hale_dutch_roll_frequency_matches_sharpy_consistent_euler(flexible):
+    """Dutch-roll frequency against SHARPy's with algebra.deuler_dt_NED (1.240 rad/s): acceptance 5 %."""
+    assert abs(_residual_euler_ned(flexible, "dutch_roll", 0)) <= 0.05
+
+
+@pytest.mark.slow
+def test_hale_dutch_roll_frequency_consistent_euler_regression(flexible):
+    """Today's Dutch roll, -5.7 % in frequency off SHARPy's with deuler_dt_NED (WAKE_SHARE_CAUSE)."""
+    assert _residual_euler_ned(flexible, "dutch_roll", 0) == pytest.approx(-0.057, abs=0.005)
+
+
+@pytest.mark.slow
+def test_hale_dutch_roll_damping_and_spiral_match_sharpy_consistent_euler(flexible):
+    """Dutch-roll damping ratio (SHARPy with deuler_dt_NED: 0.856) and spiral (-0.396 rad/s):
+    acceptance 10 % and 5 %; measured -4.6 % and -4.5 %."""
+    assert abs(_residual_euler_ned(flexible, "dutch_roll", 1)) <= 0.10
+    assert abs(_residual_euler_ned(flexible, "spiral", 0)) <= 0.05
 
 
 @pytest.mark.slow

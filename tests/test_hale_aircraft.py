@@ -388,6 +388,10 @@ def _sharpy_m8(name):
     return complex(m["real"], m["imag"])
 
 
+SHARPY_M8_EULER_NED = json.loads((PEERS / "results" / "hale_aircraft_x1_M8_w40_linear_variants_eulerNED.json")
+                                 .read_text())["nodal_eulerNED"]
+
+
 @pytest.mark.slow
 def test_hale_short_period_and_roll_match_sharpy_at_half_its_time_step(flexible_m8):
     """Short period and roll against SHARPy at 8 chordwise panels, where its discrete-time lattice
@@ -400,6 +404,23 @@ def test_hale_short_period_and_roll_match_sharpy_at_half_its_time_step(flexible_
     assert w == pytest.approx(w_s, rel=0.05)
     assert z == pytest.approx(z_s, rel=0.10)
     assert abs(_root(flexible_m8, "roll")) == pytest.approx(abs(_sharpy_m8("roll")), rel=0.05)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", ["phugoid", "short_period", "roll", "spiral", "dutch_roll"])
+def test_hale_flight_modes_match_sharpy_at_half_its_time_step_with_consistent_euler_kinematics(flexible_m8, mode):
+    """Every flight mode against SHARPy at half its time step (8 chordwise panels, dt 0.0125 s) with
+    its linear Euler-angle propagation made the inverse of its rotation matrix's rate map
+    (algebra.deuler_dt_NED swapped in: DUTCH_ROLL_CAUSE; results/hale_aircraft_x1_M8_w40_linear_
+    variants_eulerNED.json, same trim and model; the longitudinal and roll roots are unchanged by
+    the swap). Acceptance 5 % in frequency, 10 % in damping ratio. Measured (stored runs of both):
+    phugoid -1.3 % / +1.4 %, short period +0.9 % / +5.9 %, roll +1.5 %, spiral -0.8 %, Dutch roll
+    -3.8 % / -2.9 % (SHARPy -1.004 +- 0.643i)."""
+    m = SHARPY_M8_EULER_NED["flight_modes"][mode]
+    (w, z), (w_s, z_s) = (_frequency_and_damping(_root(flexible_m8, mode)),
+                          _frequency_and_damping(complex(m["real"], m["imag"])))
+    assert w == pytest.approx(w_s, rel=0.05)
+    assert z == pytest.approx(z_s, rel=0.10)
 
 
 # ---------------------------------------------------------------- stiffened aircraft (the rigid limit)

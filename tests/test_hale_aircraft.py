@@ -200,7 +200,7 @@ def _sharpy(name):
 def test_hale_trim_matches_sharpy(flexible):
     """Trim of the flexible aircraft (alpha, elevator, thrust) against SHARPy's StaticTrim at the same
     model, mesh and 5 m wake: 4.3314 deg / -2.1792 deg / 6.0047 N. Acceptance 0.2 deg / 0.3 deg / 5 %;
-    measured -0.003 deg, +0.004 deg, -0.74 %."""
+    measured -0.007 deg, +0.013 deg, -1.27 %."""
     t, s = flexible["trim"], SHARPY["trim"]
     assert t["alpha_deg"] == pytest.approx(s["alpha_deg"], abs=0.2)
     assert t["elevator_deg"] == pytest.approx(s["elevator_deg"], abs=0.3)

@@ -97,9 +97,8 @@ def test_small_gust_from_trim_nonlinear_matches_linear(case, condition):
     """A 0.01 m/s vertical 1-cos gust (H = 10 m) from trim, 8 s, 20 ms steps: nonlinear free flight
     (Exudyn) and the linear free-free system agree in the peak changes of tip deflection, root
     bending moment, body vertical velocity, plunge and pitch within 2 % (issue 11's acceptance).
-    Measured (largest of the five): empty 1.1 % (tip deflection; 6.4 % at 0.1 m/s, i.e. a
-    quadratic effect of the 1.4 % forward-speed change that the gust's tilted lift causes),
-    heavy 0.43 % (plunge)."""
+    Measured (largest of the five): empty 0.70 % (root bending moment), heavy 0.55 % (tip
+    deflection); with the gust in the normalwash alone (no tilted lift) they were 1.1 % and 0.43 %."""
     ff, settings = _trimmed(case, condition)
     theta = ff.alpha + ff.flight_path
     gust = OneMinusCosineGust(0.01, 10.0, x_start=-3.0, direction=(-np.sin(theta), 0.0, np.cos(theta)))

@@ -69,7 +69,10 @@ class AeroCoupling:
     w_slope (N,), flap_deflection (N,) rad) -> (F_G (N, 3), M_G (N, 3)) about the strip points
     (dynamic pressure of the local flow, lift perpendicular to it, zero-lift angle, cm0, profile
     drag, flap): then 'steady' uses it and 'unsteady' adds the linear unsteady increment
-    C x + (D - D_ss) u + E du/dt to it; without it the steady loads are D_ss u."""
+    C x + (D - D_ss) u + E du/dt to it; without it the steady loads are D_ss u. With a gust
+    (set_gust) the steady model sees the gust velocity at the strip points in V_rel (its full
+    Kutta-Joukowski forces) and the gust operator adds only its unsteady increment
+    (gust_increment_outputs)."""
 
     def __init__(self, model, member, flow: FlowCondition, operator: Callable, steady_model: Callable = None,
                  chord=1.0, reference_length=None):
@@ -101,6 +104,9 @@ class AeroCoupling:
         self.gust = None
         self.gust_ss = None
         self.gust_kind = None
+        # an extra air velocity (N, 3) at the strips seen by the nonlinear steady model (None:
+        # none): the linear gust input differentiates the steady loads with it
+        self.air_velocity_offset = None
         self.ode1_node = None
         self.added_mass_object = None
         self._operator_frames = None
@@ -359,6 +365,9 @@ class AeroCoupling:
 
     def _build_gust_operator(self):
         self.gust_ss = self.flow_operator.gust_state_space(self.gust_kind, self.gust_n_chord)
+        # the gust operator's zero-frequency gain D_g - C A^-1 B_g: its quasi-steady part, which a
+        # nonlinear steady model replaces (gust_increment_outputs)
+        self.gust_D_ss = self.gust_ss.steady_gain()
         if self.gust_kind == "vlm":
             # collocation points and normals of the operator's lattice, fixed in the section
             # frame of their strip's element (its midpoint frame on the shape the lattice was
@@ -397,6 +406,30 @@ class AeroCoupling:
     def _gust_outputs(self, frames, t):
         w, w_t = self.gust_inputs(frames, t)
         return self.gust_ss.D @ w + self.gust_ss.E @ w_t
+
+    def strip_gust_velocity(self, frames: StripFrames, t):
+        """(N, 3) gust velocity at the strip points (m/s, G): what the nonlinear steady model sees."""
+        return np.asarray(self.gust.velocity(t, frames.r_G, self.flow.velocity_G), dtype=float)
+
+    def gust_normalwash_map(self, frames: StripFrames):
+        """P (n_g, 3N): the normalwash at the gust points of gust velocities (N, 3) (flattened
+        row-major) at the strip points, each point taking its strip's velocity along its normal."""
+        _, n = self.gust_points_G(frames)
+        strip = self.gust_points.strip
+        P = np.zeros((strip.size, 3 * self.n_strips))
+        for i in range(3):
+            P[np.arange(strip.size), 3 * strip + i] = n[:, i]
+        return P
+
+    def gust_increment_outputs(self, frames, t):
+        """The gust operator's outputs less their quasi-steady part for the gust the nonlinear
+        steady model sees (the strip points' gust velocity along each gust point's normal):
+        D_g w_g + E_g dw_g/dt - D_g,ss w_qs. With the aerodynamic states at their steady values a
+        uniform steady gust then adds nothing to the steady model's loads (C x_g = -C A^-1 B_g w_g),
+        and a gust varying over the chord keeps the operator's distribution beyond the strip points'."""
+        w_qs = np.einsum("pi,pi->p", self.gust_points_G(frames)[1],
+                         self.strip_gust_velocity(frames, t)[self.gust_points.strip])
+        return self._gust_outputs(frames, t) - self.gust_D_ss @ w_qs
 
     # ----------------------------------------------------------------- aerodynamic states (ODE1)
     def aero_states(self):
@@ -557,7 +590,7 @@ class AeroCoupling:
                 dy = self.ss.C @ self.aero_states() + (self.ss.D - self.D_ss) @ u \
                     + self.ss.E @ self.kinematics_rate_velocity(frames, t)
                 if self.gust is not None:
-                    dy = dy + self._gust_outputs(frames, t)
+                    dy = dy + self.gust_increment_outputs(frames, t)
                 N = self.n_strips
                 F = F + dy[:N, None] * frames.normal_G
                 M = M + dy[N:, None] * frames.pitch_axis_G
@@ -594,8 +627,14 @@ class AeroCoupling:
 
     def nonlinear_steady_loads(self, frames, t=0.0):
         """(F_G, M_G) of the nonlinear steady model for the current state, with the flap
-        deflection of time t."""
+        deflection of time t; in the 'unsteady' mode with a gust the strips' air velocity includes
+        the gust velocity at the strip points (as it includes their motion), and
+        air_velocity_offset when set."""
         V_rel = relative_air_velocity(frames, self.flow, t)
+        if self.gust is not None and self.mode == "unsteady":
+            V_rel = V_rel + self.strip_gust_velocity(frames, t)
+        if self.air_velocity_offset is not None:
+            V_rel = V_rel + self.air_velocity_offset
         w_slope = np.einsum("ij,ij->i", frames.omega_G, frames.pitch_axis_G)
         return self.steady_model(self, frames, V_rel, w_slope, self.flap_deflection_at(t))
 

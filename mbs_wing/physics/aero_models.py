@@ -247,8 +247,8 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
                         spanwise_subdivisions=VLMSettings.spanwise_subdivisions, wake_length_chords=None):
     """Nonlinear steady VLM loads for AeroCoupling(steady_model=...): the lattice is rebuilt on
     the deformed member at every evaluation (node positions and section frames), the onset
-    velocity at each collocation point is the air velocity minus the rigid motion of its strip
-    (v + omega x r), controls: (hinge chord fraction, gain (N,)) pairs of the control surfaces
+    velocity at each collocation point is its strip's relative air velocity V_rel (a gust's at the
+    strip point included) minus the rotation of the strip about its point (omega x r), controls: (hinge chord fraction, gain (N,)) pairs of the control surfaces
     (physics.controls), each run of strips with one gain a lattice control surface deflected by
     the evaluation's flap deflection of its strips, and a profile drag cd0 (a number or one per
     strip) acts along the in-plane flow of each strip. Loads are returned about the element midpoints.
@@ -313,8 +313,9 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
                 raise
             lat = last["lattice"]
         j = lat.panel_strip
-        V_air = coupling.flow.velocity_G
-        onset = V_air[None, :] - frames.v_G[j] - np.cross(frames.omega_G[j], lat.colloc_G - frames.r_G[j])
+        # the strip's relative air velocity (air velocity, a gust's at the strip point included, less
+        # the strip's motion) less the rotation's velocity about the strip point
+        onset = V_rel[j] - np.cross(frames.omega_G[j], lat.colloc_G - frames.r_G[j])
         deflections = {c.name: float(flap_deflection[first_strip[c.name]]) for c in surfaces} or None
         # the wake trails along the mean relative wind (solve_steady's default: the mean onset at
         # the collocation points), the air velocity of a wing at rest: a yawed or pitched aircraft

@@ -202,7 +202,8 @@ def gust_input_matrices(coupling, system):
     """(B_w, B_wd) (nz, n_g) of the linear gust input: E dz/dt = A z + B_w w_g + B_wd dw_g/dt
     for the CoupledLinearSystem `system` of `coupling` (set_gust called), w_g the gust normalwash
     at the strips' gust points of the linearisation state: structure rows G (D_g, E_g), aero-state
-    rows B_g."""
+    rows B_g (with a nonlinear steady model plus gust_velocity_input_matrix's B_v v_g, which takes
+    the quasi-steady part of G D_g out again)."""
     g = coupling.gust_ss
     n, na = system.n_q, coupling.ss.n_states
     nz, ng = system.A.shape[0], g.D.shape[1]
@@ -212,6 +213,48 @@ def gust_input_matrices(coupling, system):
     if na:
         B_w[2 * n:] = g.B
     return B_w, B_wd
+
+
+def gust_velocity_input_matrix(coupling, system, state, h=1e-4):
+    """B_v (nz, 3N) of the linear gust input through a nonlinear steady model (None without one):
+    E dz/dt = ... + B_v v_g, v_g (3N,) the gust velocity at the strip points (row-major (N, 3)) of
+    the linearisation state. Structure rows: the steady model's generalised forces' derivative
+    with respect to the strips' air velocity (central differences of the full ODE2 right-hand side
+    with the aerodynamics steady and coupling.air_velocity_offset moved: the structure's part
+    cancels) less G D_g,ss P, the gust operator's quasi-steady part of the same gust
+    (AeroCoupling.gust_increment_outputs; P: gust_normalwash_map). The aero-state rows are B_w's."""
+    if coupling.steady_model is None:
+        return None
+    from .aeroelastic import nonlinear_rhs
+    n, N = system.n_q, coupling.n_strips
+    Q = np.zeros((n, 3 * N))
+    try:
+        with coupling.aero_mode("steady"):
+            for k in range(3 * N):
+                values = []
+                for sign in (1.0, -1.0):
+                    offset = np.zeros(3 * N)
+                    offset[k] = sign * h
+                    coupling.air_velocity_offset = offset.reshape(N, 3)
+                    coupling.invalidate_caches()
+                    values.append(nonlinear_rhs(coupling, state.q, state.q_t))
+                Q[:, k] = system.structure.generalised(values[0] - values[1]) / (2 * h)
+    finally:
+        coupling.air_velocity_offset = None
+        coupling.invalidate_caches()
+        coupling.model.set_state(state)
+    B_v = np.zeros((system.A.shape[0], 3 * N))
+    B_v[n:2 * n] = Q - system.G @ coupling.gust_D_ss @ coupling.gust_normalwash_map(coupling.frames())
+    return B_v
+
+
+def strip_gust_velocity_history(coupling, gust, t):
+    """(nt, 3N) gust velocity at the strip points of the present state (fixed) at times t (nt,),
+    row-major (N, 3) per time: the input of gust_velocity_input_matrix."""
+    r = coupling.frames().r_G
+    V = coupling.flow.velocity_G
+    parts = [gust.normalwash_history(t, r, np.broadcast_to(e, r.shape), V)[0] for e in np.eye(3)]
+    return np.stack(parts, axis=-1).reshape(np.size(t), -1)
 
 
 def trapezoidal_descriptor(A, E, forcing, t, z0=None):
@@ -261,7 +304,8 @@ class GustResponse:
     responses to the same inputs. t_nonlinear / nonlinear: output name -> (k,) histories;
     t_linear / linear the same for the linear system; wall times (s) of the integrations (the
     linear one including its input and output matrices, not the linearisation); system: the
-    CoupledLinearSystem; B_w, B_wd: its gust input matrices (None without gust); B_u: name ->
+    CoupledLinearSystem; B_w, B_wd: its gust input matrices (None without gust); B_v: the gust
+    input through a nonlinear steady model (gust_velocity_input_matrix; None without); B_u: name ->
     (nz,) input vectors of the control (by name) / thrust inputs; static: output values at the static state;
     coordinates: (k, n_ode2) ODE2 coordinates of the nonlinear run at t_nonlinear (with
     record_coordinates), else None; trim: the TrimResult of a free-flight run, else None;
@@ -283,6 +327,7 @@ class GustResponse:
     B_u: dict = None
     trim: object = None
     aero_states: dict = None
+    B_v: np.ndarray = None
 
 
 def input_vector(coupling, system, state, apply, h):
@@ -317,7 +362,7 @@ def _respond(coupling, state, system, inputs: ResponseInputs, outputs, t_end, st
     # linear: E dz/dt = A z + B_w w_g + B_wd dw_g/dt + sum_i b_i u_i(t)
     t0 = time.perf_counter()
     f_all = np.zeros((t_lin.size, system.A.shape[0]))
-    B_w = B_wd = None
+    B_w = B_wd = B_v = None
     if inputs.gust is not None:
         coupling.set_gust(inputs.gust, inputs.n_chord)
         B_w, B_wd = gust_input_matrices(coupling, system)
@@ -325,6 +370,11 @@ def _respond(coupling, state, system, inputs: ResponseInputs, outputs, t_end, st
         r_g, n_g = coupling.gust_points_G(coupling.frames())
         w, w_t = inputs.gust.normalwash_history(t_lin, r_g, n_g, coupling.flow.velocity_G)
         f_all += w @ B_w.T + w_t @ B_wd.T
+        # a nonlinear steady model sees the gust velocity at the strip points (its quasi-steady loads)
+        B_v = gust_velocity_input_matrix(coupling, system, state)
+        if B_v is not None:
+            model.set_state(state)
+            f_all += strip_gust_velocity_history(coupling, inputs.gust, t_lin) @ B_v.T
     B_u = {}
     schedules = inputs.control_schedules()
     gains = _control_gains(free_flight, schedules)
@@ -389,7 +439,7 @@ def _respond(coupling, state, system, inputs: ResponseInputs, outputs, t_end, st
     return GustResponse(t_nl, nonlin, t_lin, linear, wall_nl, wall_lin, system, B_w, B_wd,
                         {k: float(y0[i]) for i, k in enumerate(names)}, q_hist, B_u, trim,
                         {"count": int(coupling.ss.n_states), "reduction": coupling.state_reduction,
-                         "geometry": time_domain_geometry(coupling)})
+                         "geometry": time_domain_geometry(coupling)}, B_v)
 
 
 def _control_gains(free_flight, schedules):

@@ -106,3 +106,35 @@ def test_uniform_gust_loads_equal_the_independent_lattice_at_the_gusted_onset(ri
     assert max(error_F, error_M) < 1e-2
     if direction == "lateral":
         assert (M - M0)[2] == pytest.approx(dM_ref[2], rel=0.02)
+
+
+@pytest.mark.slow
+def test_small_lateral_gust_nonlinear_matches_linear():
+    """The flexible aircraft (VLM: wing, tail plane and fin in one lattice, its nonlinear steady
+    lattice; strip theory takes gusts on one lifting surface only) from trim in a 0.01 m/s lateral 1-cos gust (H = 10 m, +y_G), 4 s at 20 ms: the
+    nonlinear free flight (Exudyn) and the linear free-free system about the same trim, whose gust
+    input carries the steady model's derivative with respect to the strips' air velocity, agree
+    in the peak changes of the body's roll rate, yaw rate and lateral velocity (2 min). Measured:
+    roll rate 0.067 %, yaw rate 0.042 %, lateral velocity 0.013 %; tolerance 0.3 %."""
+    import exudyn as exu
+    from mbs_wing.physics.response import ResponseInputs, flight_response
+    from mbs_wing.pipeline import validate_case
+    OVT = exu.OutputVariableType
+    case = validate_case(conventional_aircraft(downwash=0.0))
+    flight = case.flight_spec()
+    ff = case.free_flight(flight.conditions[0], kind="vlm")
+    body = ff.model.body_node
+
+    def component(kind, k):
+        return lambda model: float(model.mbs.GetNodeOutput(body, kind)[k])
+    outputs = {"roll_rate": component(OVT.AngularVelocity, 0), "yaw_rate": component(OVT.AngularVelocity, 2),
+               "lateral_velocity": component(OVT.Velocity, 1)}
+    gust = OneMinusCosineGust(0.01, 10.0, x_start=-2.0, direction="lateral")
+    r = flight_response(ff, flight.trim, ResponseInputs(gust=gust), t_end=4.0, step_size=0.02, outputs=outputs)
+    assert r.B_v is not None and np.abs(r.B_v).max() > 0
+    for k in outputs:
+        nl = np.abs(r.nonlinear[k] - r.static[k]).max()
+        li = np.abs(r.linear[k] - r.static[k]).max()
+        print(f"{k}: nonlinear {nl:.5g}, linear {li:.5g}, {100 * (nl / li - 1):+.3f} %")
+        assert li > 0
+        assert abs(nl / li - 1) < 3e-3

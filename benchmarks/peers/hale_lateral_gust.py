@@ -39,7 +39,8 @@ longitudinal transient from trim; the lateral quantities are zero by symmetry wi
 
 --compare also sets the loads of a uniform lateral gust on the rigid aircraft's independent steady
 lattice beside each other with the gust in the boundary condition and the Kutta-Joukowski forces
-(a sideslip) and in the boundary condition alone (the project's gust input): uniform_gust_loads.
+(a sideslip) and in the boundary condition alone (a gust input without the in-plane velocity):
+uniform_gust_loads.
 
 Writes results/hale_lateral_gust_sharpy.json, results/hale_lateral_gust_project.json and, with
 --compare, results/hale_lateral_gust.json (differences, fitted roots) and

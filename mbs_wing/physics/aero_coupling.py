@@ -365,9 +365,7 @@ class AeroCoupling:
 
     def _build_gust_operator(self):
         self.gust_ss = self.flow_operator.gust_state_space(self.gust_kind, self.gust_n_chord)
-        # the gust operator's zero-frequency gain D_g - C A^-1 B_g: its quasi-steady part, which a
-        # nonlinear steady model replaces (gust_increment_outputs)
-        self.gust_D_ss = self.gust_ss.steady_gain()
+        self._gust_D_ss = None
         if self.gust_kind == "vlm":
             # collocation points and normals of the operator's lattice, fixed in the section
             # frame of their strip's element (its midpoint frame on the shape the lattice was
@@ -406,6 +404,14 @@ class AeroCoupling:
     def _gust_outputs(self, frames, t):
         w, w_t = self.gust_inputs(frames, t)
         return self.gust_ss.D @ w + self.gust_ss.E @ w_t
+
+    @property
+    def gust_D_ss(self):
+        """The gust operator's zero-frequency gain D_g - C A^-1 B_g (its quasi-steady part, which a
+        nonlinear steady model replaces: gust_increment_outputs), formed when first needed."""
+        if self._gust_D_ss is None:
+            self._gust_D_ss = self.gust_ss.steady_gain()
+        return self._gust_D_ss
 
     def strip_gust_velocity(self, frames: StripFrames, t):
         """(N, 3) gust velocity at the strip points (m/s, G): what the nonlinear steady model sees."""

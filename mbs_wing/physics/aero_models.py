@@ -249,8 +249,9 @@ def nonlinear_vlm_model(model, member, chord, ref_fraction, n_chordwise=VLMSetti
     the deformed member at every evaluation (node positions and section frames), the onset
     velocity at each collocation point is its strip's relative air velocity V_rel (a gust's at the
     strip point included) minus the rotation of the strip about its point (omega x r), controls:
-    (hinge chord fraction, gain (N,)) pairs of the control surfaces (physics.controls), each run of strips with one gain a lattice control surface deflected by
-    the evaluation's flap deflection of its strips, and a profile drag cd0 (a number or one per
+    (hinge chord fraction, gain (N,)) pairs of the control surfaces (physics.controls), each run
+    of strips with one gain a lattice control surface deflected by the evaluation's flap
+    deflection of its strips, and a profile drag cd0 (a number or one per
     strip) acts along the in-plane flow of each strip. Loads are returned about the element midpoints.
     member: a member name, or several (lifting surfaces of one lattice: chord and ref_fraction
     then one per member, the strips and the controls' gains over all of them in that order).

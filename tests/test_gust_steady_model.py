@@ -138,3 +138,47 @@ def test_small_lateral_gust_nonlinear_matches_linear():
         print(f"{k}: nonlinear {nl:.5g}, linear {li:.5g}, {100 * (nl / li - 1):+.3f} %")
         assert li > 0
         assert abs(nl / li - 1) < 3e-3
+
+
+@pytest.mark.parametrize("direction", ["lateral", "vertical"])
+def test_uniform_gust_on_the_strip_theory_wing_equals_the_independent_strip_loads(direction):
+    """Strip theory free flight (the nonlinear steady strip model; one lifting surface: the
+    aircraft's wing with dihedral alone, stiffened, at rest at 3 deg incidence): a uniform steady
+    0.2 m/s gust changes the total aerodynamic force and moment as the independent strip model of
+    tests/independent_strip_aircraft.py (no mbs_wing code: lift perpendicular to each strip's
+    in-plane relative air velocity, profile drag along it) at the air velocity V + v_g against V.
+    Measured (largest component error relative to the largest component, force / moment):
+    lateral 5.6e-5 / 2.0e-6, vertical 1.9e-4 / 2.5e-4 (the strips' points and frames: the beam
+    elements' interpolated midpoints at the dihedral kink against the chord midpoints); tolerance
+    1e-3. With the gust in the normalwash alone the vertical gust's forward force (17.5 N against
+    a lift change of 153 N) and pitching moment and the lateral gust's yawing moment (-3.4 N m
+    against a rolling moment of -32.9 N m) were missing."""
+    from dataclasses import replace
+    from independent_strip_aircraft import StripAircraft
+    from mbs_wing.pipeline import validate_case
+    raw = conventional_aircraft(fin=False)
+    del raw["aero"]["surfaces"], raw["controls"]
+    raw["flight"]["trim"]["variables"] = ["alpha", "thrust"]
+    case = validate_case(copy.deepcopy(raw))
+    ff = case.free_flight(case.flight_spec().conditions[0], stiffness_factor=1e4, kind="strip")
+    cp = ff.coupling
+    alpha = np.radians(3.0)
+    cp.set_flow(replace(cp.flow, direction_G=(np.cos(alpha), 0.0, np.sin(alpha))))
+    cp.enable_unsteady()
+    V0 = np.asarray(cp.flow.velocity_G, float)
+    F0, M0 = cp.total_load_G()
+    gust = SharpEdgedGust(GUST, x_start=200.0, direction=direction)
+    F, M = _coupling_gust_loads(ff, gust)
+    v_g = gust.velocity(0.0, np.zeros((1, 3)), V0)[0]
+    ac = StripAircraft(raw)
+    # the independent model's moments are about the centre of mass: about the origin here
+    (Fa, Ma), (Fb, Mb) = (ac.loads_G(np.zeros(3), np.zeros(3), V) for V in (V0 + v_g, V0))
+    dF_ref = Fa - Fb
+    dM_ref = (Ma + np.cross(ac.r_cm, Fa)) - (Mb + np.cross(ac.r_cm, Fb))
+    print(f"{direction}: dF {F - F0} vs {dF_ref}, dM {M - M0} vs {dM_ref}")
+    error_F = np.abs(F - F0 - dF_ref).max() / np.abs(dF_ref).max()
+    # the moment relative to its largest component or the force's times the chord (1 m), whichever
+    # is larger: the vertical gust's lift acts near the origin
+    error_M = np.abs(M - M0 - dM_ref).max() / max(np.abs(dM_ref).max(), np.abs(dF_ref).max() * 1.0)
+    print(f"{direction}: force error {error_F:.2e}, moment error {error_M:.2e}")
+    assert max(error_F, error_M) < 1e-3

@@ -114,7 +114,7 @@ def test_small_lateral_gust_nonlinear_matches_linear():
     lattice; strip theory takes gusts on one lifting surface only) from trim in a 0.01 m/s lateral 1-cos gust (H = 10 m, +y_G), 4 s at 20 ms: the
     nonlinear free flight (Exudyn) and the linear free-free system about the same trim, whose gust
     input carries the steady model's derivative with respect to the strips' air velocity, agree
-    in the peak changes of the body's roll rate, yaw rate and lateral velocity (2 min). Measured:
+    in the peak changes of the body's roll rate, yaw rate and lateral velocity (20 s). Measured:
     roll rate 0.067 %, yaw rate 0.042 %, lateral velocity 0.013 %; tolerance 0.3 %."""
     import exudyn as exu
     from mbs_wing.physics.response import ResponseInputs, flight_response

@@ -115,7 +115,9 @@ def test_small_lateral_gust_nonlinear_matches_linear():
     nonlinear free flight (Exudyn) and the linear free-free system about the same trim, whose gust
     input carries the steady model's derivative with respect to the strips' air velocity, agree
     in the peak changes of the body's roll rate, yaw rate and lateral velocity (20 s). Measured:
-    roll rate 0.067 %, yaw rate 0.042 %, lateral velocity 0.013 %; tolerance 0.3 %."""
+    roll rate 0.067 %, yaw rate 0.042 %, lateral velocity 0.013 %; tolerance 0.3 %. The linear
+    system without the steady model's air-velocity input (the gust operator's full outputs, the
+    normalwash alone) has peaks 12.8 % low, 10.7 % high and 18.6 % low instead."""
     import exudyn as exu
     from mbs_wing.physics.response import ResponseInputs, flight_response
     from mbs_wing.pipeline import validate_case

@@ -111,8 +111,8 @@ def test_uniform_gust_loads_equal_the_independent_lattice_at_the_gusted_onset(ri
 @pytest.mark.slow
 def test_small_lateral_gust_nonlinear_matches_linear():
     """The flexible aircraft (VLM: wing, tail plane and fin in one lattice, its nonlinear steady
-    lattice; strip theory takes gusts on one lifting surface only) from trim in a 0.01 m/s lateral 1-cos gust (H = 10 m, +y_G), 4 s at 20 ms: the
-    nonlinear free flight (Exudyn) and the linear free-free system about the same trim, whose gust
+    lattice; strip theory takes gusts on one lifting surface only) from trim in a 0.01 m/s
+    lateral 1-cos gust (H = 10 m, +y_G), 4 s at 20 ms: the nonlinear free flight (Exudyn) and the linear free-free system about the same trim, whose gust
     input carries the steady model's derivative with respect to the strips' air velocity, agree
     in the peak changes of the body's roll rate, yaw rate and lateral velocity (20 s). Measured:
     roll rate 0.067 %, yaw rate 0.042 %, lateral velocity 0.013 %; tolerance 0.3 %. The linear

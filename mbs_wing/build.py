@@ -463,7 +463,7 @@ class Case:
             if m["attach"] is None or m["attach"]["to"] in ("body", "ground"):
                 continue
             to = m["attach"]["to"]
-            attachment_node(axes[to], axes[name], m["attach"]["s"], to, f"members.{name}")
+            attachment_node(axes[to], axes[name], m["attach"]["s"], to, f"members.{name}", m["attach"].get("end", False))
 
     def check_surfaces(self):
         """The lifting surfaces (the [aero] member and each [aero.surfaces.<name>]) neither cross
@@ -681,7 +681,9 @@ class Case:
                 tangent = None if seg["start_tangent_G"] is None else tuple(seg["start_tangent_G"])
                 segments.append(ArcSegment(seg["radius"], seg["angle_deg"], tuple(seg["center_direction_G"]), n,
                                            seg["section"], twist, tangent))
-        attach = None if m["attach"] is None else AttachmentSpec(m["attach"]["to"], m["attach"]["s"])
+        # `end` (the end point attached) is set by the full-span mirroring only (full_span.py)
+        attach = None if m["attach"] is None else AttachmentSpec(m["attach"]["to"], m["attach"]["s"],
+                                                                 m["attach"].get("end", False))
         return MemberSpec(name, tuple(m["start_G"]), segments, tuple(m["chord_direction_G"]), attach=attach,
                           rigid=m["rigid"])
 

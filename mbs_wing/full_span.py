@@ -1,13 +1,17 @@
 """Full-span aircraft from a symmetric half model (build layer: reads the validated case data).
 
-A half model ([root] symmetric_half = true, [aero] mirror_plane = 'xz') holds one lifting member
-from the symmetry plane (the xz plane of G, y_G = 0) to the right tip; items on the plane (s = 0)
-enter with half their value. `full_span_data` mirrors it into one member from the left tip
-through the plane to the right tip, the free body at the middle node, and every item of the right
-half copied onto the left half; an item at the plane node and its mirror image both sit at the
-middle node (a mass or thrust share of half the full value there gives the full value).
+A half model ([root] symmetric_half = true, [aero] mirror_plane = 'xz') holds its members on the
+right of the symmetry plane (the xz plane of G, y_G = 0), the body at the start (s = 0) of the
+[root] member, on the plane; items on the plane enter with half their value. `full_span_data`
+keeps every member as it is (the right half) and adds each one's mirror image as a member of its
+own (name + LEFT), built from its tip inward and joined rigidly by its end point where the
+original's start is joined: the [root] member's image to its plane node (the body node). Each
+half keeps its own section frames up to the plane, so a kink there (a swept centre) stays as sharp
+as in the half model. Every item of a member is copied onto its image; an item at the plane node
+and its image both sit on the plane (a mass or thrust share of half the full value there gives
+the full value).
 
-Mirror image M = diag(1, -1, 1) in G (a reflection, det -1). The left half is traversed from its
+Mirror image M = diag(1, -1, 1) in G (a reflection, det -1). A left member is traversed from its
 tip toward the plane, so its axis tangent is -M t of the right half's t; its chord keeps pointing
 to the leading edge (M y_S) and z_S = x_S x y_S becomes M z_S (up stays up). Left and right section
 frames are related by
@@ -24,11 +28,10 @@ so the generalised strains [axial, shear y, shear z, twist, flatwise, chordwise 
 T = diag(1, -1, -1, -1, 1, 1); the section stiffness and damping of the left half are T K T (the
 bend-twist, extension-twist and extension-shear couplings change sign, the diagonal does not), its
 inertia D J D (the products J_xy, J_xz change sign), its centre of mass [y_S, z_S] is unchanged. A
-twist (nose up about x_S) keeps its sign. Items at the plane node are converted through G between
-the half model's root frame and the full member's middle-node frame (a kinked centre has a
-bisector frame there). A lateral force, a roll or yaw moment or a lateral thrust at the plane, a
-sideslip or lateral gravity is an antisymmetric input a half model cannot represent
-(check_symmetric_half: InputError naming the field)."""
+twist (nose up about x_S) keeps its sign. The same maps hold at the plane node: the left member's
+end frame there is M C0 D of the right member's start frame C0. A lateral force, a roll or yaw
+moment or a lateral thrust at the plane, a sideslip or lateral gravity is an antisymmetric input a
+half model cannot represent (check_symmetric_half: InputError naming the field)."""
 import copy
 
 import numpy as np
@@ -45,7 +48,7 @@ AXIAL_S = np.diag([1.0, -1.0, -1.0])
 STRAIN_T = np.diag([1.0, -1.0, -1.0, -1.0, 1.0, 1.0])
 #: suffix of the section names of the mirrored (left) half
 MIRRORED = "~mirrored"
-#: suffix of the load names of the mirrored (left) half
+#: suffix of the names of the mirrored (left) half's members, surfaces, controls, loads and point masses
 LEFT = "~left"
 
 
@@ -136,11 +139,23 @@ def _half_axis(m, member):
     return discretise_axis(m["start_G"], segments, m["chord_direction_G"], name=f"members.{member}")
 
 
+def _mirrored_table(table, length):
+    """[[s, value], ...] along a left member (from its tip) of a table along the right one."""
+    return None if table is None else [[length - s, v] for s, v in reversed(table)]
+
+
+def _image_s(item, lengths):
+    """Arc length on the left member of the mirror image of an item at s on a right member."""
+    return lengths[item["member"]] - item["s"]
+
+
 def full_span_data(data):
     """Validated case data of the full-span aircraft mirrored from the validated data of a half
-    model (module docstring); the member keeps its name, the left half's sections are the
-    mirrored ones (names + MIRRORED, Case.sections adds them), the left copies of loads are named
-    + LEFT (and added to every analysis that names the load)."""
+    model (module docstring): the half model's members as they are, each with its mirror image
+    (name + LEFT, sections + MIRRORED: Case.sections adds them) joined at its end, and every item
+    of a member copied onto its image: point masses, loads (+ LEFT, added to every analysis that
+    names the load), propulsors, drag points, lifting surfaces ([aero.surfaces.<name> + LEFT]) and
+    controls (<name> + LEFT, following <name>; an antisymmetric one with the opposite gearing)."""
     root = data["root"]
     if root["type"] != "free_body" or not root.get("symmetric_half"):
         raise InputError("root.full_span", "mirrors a symmetric half model: needs root type 'free_body' with "
@@ -149,161 +164,137 @@ def full_span_data(data):
     if aero and aero["mirror_plane"] != "xz":
         raise InputError("aero.mirror_plane", "a half model mirrored to full span must have mirror_plane 'xz'")
     member = root["member"]
-    if len(data["members"]) != 1:
-        raise InputError("root.full_span", "mirrors a half model of one member (the lifting member from the "
-                                           "symmetry plane to the tip)")
     if root["s"] != 0.0:
         raise InputError("root.s", "a half model mirrored to full span has its body at the member start (s = 0), "
                                    "on the symmetry plane")
     if aero and aero["member"] != member:
         raise InputError("aero.member", f"must be the body's member {member!r} for full-span mirroring")
-    m = data["members"][member]
-    for i, seg in enumerate(m["segments"]):
-        if seg["type"] != "straight":
-            raise InputError(f"members.{member}.segments[{i}].type", "full-span mirroring supports straight "
-                                                                      "segments only")
-    chord_dir = np.asarray(m["chord_direction_G"], float)
-    if abs(chord_dir[1]) > 1e-12 * np.linalg.norm(chord_dir):
-        raise InputError(f"members.{member}.chord_direction_G", "full-span mirroring needs a chord direction in "
-                                                                "the symmetry plane (y_G = 0)")
+    axes = {}
+    for name, m in data["members"].items():
+        for i, seg in enumerate(m["segments"]):
+            if seg["type"] != "straight":
+                raise InputError(f"members.{name}.segments[{i}].type", "full-span mirroring supports straight "
+                                                                       "segments only")
+        chord_dir = np.asarray(m["chord_direction_G"], float)
+        if abs(chord_dir[1]) > 1e-12 * np.linalg.norm(chord_dir):
+            raise InputError(f"members.{name}.chord_direction_G", "full-span mirroring needs a chord direction in "
+                                                                  "the symmetry plane (y_G = 0)")
+        axes[name] = _half_axis(m, name)
+        if np.all(np.abs(axes[name].r_G[:, 1]) <= _tolerance(axes[name].s[-1])):
+            raise InputError(f"members.{name}", "lies in the symmetry plane: its mirror image is itself (a fuselage "
+                             "or fin of a half model); model the full span")
+    for name, t in ((aero or {}).get("surfaces") or {}).items():
+        if t["downwash_gradient"]:
+            raise InputError(f"aero.surfaces.{name}.downwash_gradient", "a half model mirrored to full span takes "
+                             "no downwash gradient (the downwash would follow the right half wing alone)")
     check_symmetric_half(data)
-    half = _half_axis(m, member)
-    L = float(half.s[-1])
-    C0 = half.C_GS[0]
+    lengths = {name: float(axis.s[-1]) for name, axis in axes.items()}
     M, D = MIRROR_G, POLAR_S
     out = copy.deepcopy(data)
 
-    # ---- member: left tip -> plane -> right tip
-    left = [dict(seg, direction_G=list(-M @ np.asarray(seg["direction_G"], float)),
-                 twist_deg=list(seg["twist_deg"])[::-1], section=seg["section"] + MIRRORED)
-            for seg in reversed(m["segments"])]
-    full_m = dict(m, start_G=list(M @ half.r_G[-1]), segments=left + [dict(seg) for seg in m["segments"]])
-    out["members"] = {member: full_m}
-    full = _half_axis(full_m, member)
-    n_left = sum(seg["elements"] for seg in m["segments"])
-    C_mid = full.C_GS[n_left]
-    assert abs(full.s[n_left] - L) <= 1e-9 * L
-
-    def plane(s):
-        return abs(s) <= 1e-9 * L
-
-    def to_mid(v_G):
-        return list(C_mid.T @ v_G)
+    # ---- members: each and its mirror image, from the image's tip inward to where the original starts
+    members = {}
+    for name, m in data["members"].items():
+        members[name] = copy.deepcopy(m)
+    for name, m in data["members"].items():
+        parent = m["attach"]
+        if name == member:
+            attach = {"to": member, "s": 0.0}                   # the plane node, the body's
+        elif parent["to"] in ("body", "ground"):
+            attach = dict(parent)
+        else:
+            attach = dict(parent, to=parent["to"] + LEFT, s=lengths[parent["to"]] - parent["s"])
+        left = [dict(seg, direction_G=list(-M @ np.asarray(seg["direction_G"], float)),
+                     twist_deg=list(seg["twist_deg"])[::-1], section=seg["section"] + MIRRORED)
+                for seg in reversed(m["segments"])]
+        members[name + LEFT] = dict(copy.deepcopy(m), start_G=list(M @ axes[name].r_G[-1]), segments=left,
+                                    attach=dict(attach, end=True))
+    out["members"] = members
 
     # ---- body: it and its mirror image (in the plane: check_symmetric_half), no symmetry constraints
     J = np.asarray(root["inertia_G"], float)
-    out["root"] = dict(root, s=L, mass=2.0 * root["mass"], inertia_G=(J + M @ J @ M).tolist(),
-                       symmetric_half=False, full_span=True)
+    out["root"] = dict(root, mass=2.0 * root["mass"], inertia_G=(J + M @ J @ M).tolist(), symmetric_half=False,
+                       full_span=True)
 
-    def pair(offset_S):
-        """Offsets in the middle node's frame of an item at the plane node and of its mirror image."""
-        o = C0 @ np.asarray(offset_S, float)
-        return to_mid(o), to_mid(M @ o)
+    def image(item, **extra):
+        """The left copy of an item at (member, s) with an offset_S."""
+        return dict(item, member=item["member"] + LEFT, s=_image_s(item, lengths),
+                    offset_S=list(D @ np.asarray(item["offset_S"], float)), **extra)
 
-    # ---- point masses (the left copy is named + LEFT: overrides and sweeps of the name act on both);
-    # an item at the plane node and its mirror image both sit at the middle node
+    # ---- point masses (the left copy is named + LEFT: overrides and sweeps of the name act on both)
     masses = []
     for p in data["point_masses"]:
-        J = np.zeros((3, 3)) if p["inertia_S"] is None else np.asarray(p["inertia_S"], float)
-        if plane(p["s"]):
-            J_G = C0 @ J @ C0.T
-            (o_right, o_left), J_mid = pair(p["offset_S"]), (C_mid.T @ J_G @ C_mid, C_mid.T @ M @ J_G @ M @ C_mid)
-            left = dict(p, name=p["name"] + LEFT, s=L, offset_S=o_left, inertia_S=None)
-            right = dict(p, s=L, offset_S=o_right, inertia_S=None)
-            if p["inertia_S"] is not None:
-                right["inertia_S"], left["inertia_S"] = J_mid[0].tolist(), J_mid[1].tolist()
-            masses += [left, right]
-            continue
-        masses.append(dict(p, name=p["name"] + LEFT, s=L - p["s"], offset_S=list(D @ np.asarray(p["offset_S"], float)),
-                           inertia_S=None if p["inertia_S"] is None else (D @ J @ D).tolist()))
-        masses.append(dict(p, s=L + p["s"]))
+        J = None if p["inertia_S"] is None else (D @ np.asarray(p["inertia_S"], float) @ D).tolist()
+        masses += [dict(p), image(p, name=p["name"] + LEFT, inertia_S=J)]
     out["point_masses"] = masses
 
-    # ---- loads (a load at the plane node is checked symmetric: its image adds the same)
+    # ---- loads (a load at the plane node is symmetric, check_symmetric_half: its image adds the same)
     loads, left_names = {}, {}
     for name, load in data["loads"].items():
         follower = load["force_S"] is not None or load["moment_S"] is not None
         frame = "S" if follower else "G"
-        if plane(load["s"]):
-            force, moment, offset, _ = _plane_load(load, C0, f"loads.{name}")
-            right = dict(load, s=L, offset_S=to_mid(offset))
-            left = dict(load, s=L, offset_S=to_mid(M @ offset))
-            for k, v, image in (("force", force, M @ force), ("moment", moment, -M @ moment)):
-                if load[f"{k}_{frame}"] is not None:
-                    right[f"{k}_{frame}"] = to_mid(v) if follower else list(v)
-                    left[f"{k}_{frame}"] = to_mid(image) if follower else list(image)
-        else:
-            mirror_force, mirror_moment = (D, AXIAL_S) if follower else (M, -M)
-            left = dict(load, s=L - load["s"], offset_S=list(D @ np.asarray(load["offset_S"], float)))
-            for k, T in (("force", mirror_force), ("moment", mirror_moment)):
-                key = f"{k}_{frame}"
-                if load[key] is not None:
-                    left[key] = list(T @ np.asarray(load[key], float))
-            right = dict(load, s=L + load["s"])
-        loads[name] = right
+        left = image(load)
+        for k, T in (("force", D if follower else M), ("moment", AXIAL_S if follower else -M)):
+            key = f"{k}_{frame}"
+            if load[key] is not None:
+                left[key] = list(T @ np.asarray(load[key], float))
+        loads[name] = dict(load)
         loads[name + LEFT] = left
         left_names[name] = name + LEFT
     out["loads"] = loads
-
-    # ---- analyses: left loads beside their right ones
     for settings in out["analyses"].values():
         if isinstance(settings.get("loads"), dict):
             settings["loads"] = {**settings["loads"], **{left_names[k]: v for k, v in settings["loads"].items()
                                                          if k in left_names}}
 
-    # ---- aerodynamics: one lattice tip to tip, no mirror plane
+    # ---- aerodynamics: the images as further surfaces, one lattice without a mirror plane
     if aero:
         a = out["aero"]
         a["mirror_plane"] = "none"
-        for key in ("chord_table", "reference_axis_table"):
-            if aero[key] is not None:
-                t = np.asarray(aero[key], float)
-                t = t[t[:, 0] <= L * (1 + 1e-12)]
-                rows = [[L - s, v] for s, v in t[::-1]] + [[L + s, v] for s, v in t]
-                a[key] = [r for k, r in enumerate(rows) if k == 0 or r[0] > rows[k - 1][0] + 1e-12 * L]
+        surfaces = dict(aero["surfaces"])
+        images = {f"{member}{LEFT}": {"member": member + LEFT, "chord": aero["chord"],
+                                      "reference_axis_chord": aero["reference_axis_chord"],
+                                      "chord_table": _mirrored_table(aero["chord_table"], lengths[member]),
+                                      "reference_axis_table": _mirrored_table(aero["reference_axis_table"],
+                                                                              lengths[member]),
+                                      "strip": None, "downwash_gradient": 0.0}}
+        for name, t in surfaces.items():
+            L = lengths[t["member"]]
+            images[name + LEFT] = dict(t, member=t["member"] + LEFT, chord_table=_mirrored_table(t["chord_table"], L),
+                                       reference_axis_table=_mirrored_table(t["reference_axis_table"], L))
+        a["surfaces"] = {**surfaces, **images}
     flight = data.get("flight")
     if flight:
         f = out["flight"]
-        props = []
-        for p in flight["propulsors"]:
-            if plane(p["s"]):
-                d = C0 @ np.asarray(p["direction_S"], float)       # in the plane (check_symmetric_half)
-                o_right, o_left = pair(p["offset_S"])
-                props += [dict(p, s=L, offset_S=o_left, direction_S=to_mid(M @ d)),
-                          dict(p, s=L, offset_S=o_right, direction_S=to_mid(d))]
-                continue
-            props.append(dict(p, s=L - p["s"], offset_S=list(D @ np.asarray(p["offset_S"], float)),
-                              direction_S=list(D @ np.asarray(p["direction_S"], float))))
-            props.append(dict(p, s=L + p["s"]))
-        f["propulsors"] = props
-        drags = []
-        for pd in flight["drag_points"]:
-            if plane(pd["s"]):
-                # one on each strip next to the node (the half model's on its root strip and the image
-                # on the image strip): a strip carries its drag's moment about the strip point
-                o_right, o_left = pair(pd["offset_S"])
-                drags += [dict(pd, s=L, offset_S=o_left, strip_before_node=True), dict(pd, s=L, offset_S=o_right)]
-                continue
-            drags.append(dict(pd, s=L - pd["s"], offset_S=list(D @ np.asarray(pd["offset_S"], float)),
-                              strip_before_node=True))
-            drags.append(dict(pd, s=L + pd["s"]))
-        f["drag_points"] = drags
+        f["propulsors"] = [q for p in flight["propulsors"]
+                           for q in (dict(p), image(p, direction_S=list(D @ np.asarray(p["direction_S"], float))))]
+        # the image of a drag point sits on the image of its strip (the one toward the left member's tip)
+        f["drag_points"] = [q for p in flight["drag_points"]
+                            for q in (dict(p), image(p, strip_before_node=not p.get("strip_before_node", False)))]
+
+    # ---- controls: each and its image following it (antisymmetric: the image deflects opposite)
     controls = dict(data.get("controls") or {})
-    if flight and aero and not controls and flight["flap_range"] is not None:
+    if flight and aero and not controls:
         # the single flap as the control 'flap' (Case.control_surfaces), to mirror it like the others
         t = flight["trim"]
-        controls["flap"] = {"member": aero["member"], "s_range": list(flight["flap_range"]), "kind": "flap",
+        s_range = [0.0, lengths[member]] if flight["flap_range"] is None else list(flight["flap_range"])
+        controls["flap"] = {"member": aero["member"], "s_range": s_range, "kind": "flap",
                             "hinge_chord": flight["flap_hinge_chord"], "gearing": 1.0, "antisymmetric": False,
-                            "mirrored": False, "effectiveness": None, "cm_per_rad": None,
+                            "mirrored": False, "effectiveness": None, "cm_per_rad": None, "follows": None,
                             "deflection_deg": t["flap_deg"], "bounds_deg": list(t["flap_bounds_deg"])}
         out["flight"]["flap_range"] = None
     mirrored_controls = {}
     for name, c in controls.items():
         lo, hi = c["s_range"]
-        # the right-hand range on the full span; one from the plane covers both halves at once
-        across = plane(lo)
-        mirrored_controls[name] = dict(c, s_range=[L - hi, L + hi] if across else [L + lo, L + hi],
-                                       mirrored=not across)
+        leader = c.get("follows") or name
+        sign = -1.0 if controls[leader]["antisymmetric"] else 1.0
+        mirrored_controls[name] = dict(c, antisymmetric=False, mirrored=False)
+        # the leader's strip data (effectiveness, cm_per_rad) act on the image's strips too
+        # (fold_followers: a follower's strips are its leader's)
+        mirrored_controls[name + LEFT] = dict(c, member=c["member"] + LEFT, s_range=[lengths[c["member"]] - hi,
+                                              lengths[c["member"]] - lo], gearing=sign * c["gearing"],
+                                              antisymmetric=False, mirrored=False, follows=leader,
+                                              effectiveness=None, cm_per_rad=None)
     if controls:
         out["controls"] = mirrored_controls
     return out

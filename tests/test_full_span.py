@@ -3,6 +3,7 @@ the mirror reflection of the sections (a bend-twist coupled wing's static respon
 load must be mirror-symmetric and its right half must equal the clamped half model), the half and
 full models of the bundled Helios flying wing and BWB (same trim and longitudinal modes), and the
 antisymmetric inputs a half model refuses."""
+import copy
 import tomllib
 from dataclasses import replace
 from pathlib import Path
@@ -99,38 +100,47 @@ def test_mirrored_section_couplings_change_sign_diagonal_does_not():
     assert np.allclose(mirrored_section(mirrored).stiffness, K, rtol=0, atol=0)
 
 
-def test_bend_twist_coupled_full_span_is_mirror_symmetric_and_its_right_half_is_the_half_model():
-    """Independent checks: (1) the mirror image of the loaded full-span wing is itself (node
+@pytest.mark.parametrize("centre_direction", [[0.0, 1.0, 0.0], [-0.15, 0.98, 0.1]], ids=["straight", "kinked"])
+def test_bend_twist_coupled_full_span_is_mirror_symmetric_and_its_right_half_is_the_half_model(centre_direction):
+    """Independent checks: (1) the mirror image of the loaded full-span wing is itself (left node
     positions y -> -y, frames C_left = M C_right D); (2) its right half, clamped at the centre,
     equals the half model clamped at its root under the same loads (a different model: one half
-    member, no mirrored sections). Measured: 6e-14 m asymmetry, 2e-13 m from the half model at a
-    tip deflection of 0.25 m; tolerance 1e-9 m. Without the section mirroring the asymmetry is
-    117 mm (checked below)."""
-    half = _case(HALF_WING)
-    full = _case(HALF_WING, full_span=True)
+    member, no mirrored sections, no left member joined to it). With the inner segment swept
+    forward and with dihedral ('kinked': a V at the centre, sharp in the half model) the right
+    half's first element keeps the half model's frame, the left member's last element its mirror
+    image. Measured: 6e-14 m asymmetry, 2e-13 m from the half model (straight and kinked) at a tip
+    deflection of 0.25 m; tolerance 1e-9 m. Without the section mirroring the asymmetry is 117 mm
+    (checked below)."""
+    raw = tomllib.loads(HALF_WING)
+    raw["members"]["wing"]["segments"][0]["direction_G"] = centre_direction
+    half = validate_case(copy.deepcopy(raw), name="test")
+    raw["root"]["full_span"] = True
+    full = validate_case(raw, name="test")
     assert full.is_full_span and "tip~left" in full.data["loads"]
-    L = half.member_length("wing")
+    assert full.data["members"]["wing~left"]["attach"] == {"to": "wing", "s": 0.0, "end": True}
     n = half.member_elements("wing")
     loads = {"tip": 1.0, "mid": 1.0}
-    model = _static_clamped(full, L, {"tip": 1.0, "tip~left": 1.0, "mid": 1.0, "mid~left": 1.0})
+    model = _static_clamped(full, 0.0, {"tip": 1.0, "tip~left": 1.0, "mid": 1.0, "mid~left": 1.0})
     r, C = model.node_positions("wing"), model.node_rotations("wing")
-    assert r.shape[0] == 2 * n + 1
-    right, left = slice(n, None), slice(n, None, -1)
+    # the left member from its tip to the plane, reversed: node k is the image of the right's node k
+    r_left, C_left = model.node_positions("wing~left")[::-1], model.node_rotations("wing~left")[::-1]
+    assert r.shape[0] == r_left.shape[0] == n + 1
     reference = _static_clamped(half, 0.0, loads)
     tip = reference.tip_displacement("wing")
-    assert np.abs(r[left] @ MIRROR_G - r[right]).max() < 1e-9
-    assert np.abs(MIRROR_G @ C[right] @ POLAR_S - C[left]).max() < 1e-9
-    assert np.abs(reference.node_positions("wing") - r[right]).max() < 1e-9
+    assert np.abs(r_left @ MIRROR_G - r).max() < 1e-9
+    assert np.abs(MIRROR_G @ C @ POLAR_S - C_left).max() < 1e-9
+    assert np.abs(reference.node_positions("wing") - r).max() < 1e-9
+    assert np.abs(reference.node_rotations("wing") - C).max() < 1e-9
     assert abs(tip[2]) > 0.2                             # a large deflection: the check is not trivial
     # the same full span with the right half's section on the left (no mirror reflection)
     unmirrored = dict(full.sections())
     unmirrored["coupled" + MIRRORED] = unmirrored["coupled"]
     spec = replace(full.model_spec(static_loads={"tip": 1.0, "tip~left": 1.0, "mid": 1.0, "mid~left": 1.0}),
-                   body=None, clamped=[("wing", L)], sections=unmirrored)
+                   body=None, clamped=[("wing", 0.0)], sections=unmirrored)
     wrong = build_model(spec)
     solve_static(wrong, StaticSettings(n_steps=4))
-    r_wrong = wrong.node_positions("wing")
-    assert np.abs(r_wrong[left] @ MIRROR_G - r_wrong[right]).max() > 0.05
+    r_wrong = wrong.node_positions("wing~left")[::-1]
+    assert np.abs(r_wrong @ MIRROR_G - wrong.node_positions("wing")).max() > 0.05
 
 
 def test_full_span_mass_properties_are_twice_the_half_model():
@@ -362,18 +372,20 @@ def test_helios_vlm_full_span_longitudinal_modes_regression(helios_vlm):
 
 
 def test_full_span_flap_strips_are_the_half_models_mirrored():
-    # the BWB's elevon on the inner 3/4 of the wing (not at the centre): two runs of strips, one
-    # mirrored control on the full span
+    # the BWB's elevon on the inner 3/4 of the wing (not at the centre): on the right member the
+    # half model's strips, on the left member their mirror images (a control following 'flap'):
+    # one control 'flap' over the coupling's strips
     case = load_case(CASES / "bwb.toml")
     full = case.for_analysis({"full_span": True})
-
-    def gain(c):
-        (name,) = [x.name for x in c.control_surfaces()]
-        return c._gains(c.member_axes())[name]
-
-    half_gain, full_gain = gain(case), gain(full)
-    assert np.array_equal(full_gain, full_gain[::-1])
-    assert np.array_equal(full_gain[half_gain.size:], half_gain)
+    (half_control,) = case.control_surfaces()
+    half_gain = case._gains(case.member_axes())["flap"]
+    model = build_model(full.model_spec())
+    assert full.lifting_members() == ["half_wing", "half_wing~left"]
+    gains = full.coupling_gains(full.control_gains(model), full.control_surfaces(), model, full.lifting_members())
+    assert gains.keys() == {"flap"}
+    n = half_gain.size
+    assert np.array_equal(gains["flap"][:n], half_gain)
+    assert np.array_equal(gains["flap"][n:], half_gain[::-1])
     assert 0 < np.count_nonzero(half_gain) < half_gain.size and not half_gain[0]
 
 

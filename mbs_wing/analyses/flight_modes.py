@@ -86,9 +86,10 @@ def flight_point(case, condition, settings, stiffness_factor=None, kind="strip",
     modes, phugoid, short = ff.flight_modes(system, reference_length=reference_length,
                                             max_frequency=settings["max_frequency"])
     # the [aero] member's: its tip deflection and span (the reference span of the shares and the
-    # mode shapes; the coupling's reference length is its mean chord)
+    # mode shapes; the coupling's reference length is its mean chord); a half model's and a mirrored
+    # full span's [aero] member is the right half wing
     member = ff.coupling.member
-    span = ff.model.members[member].axis.s[-1] * (2.0 if ff.symmetric else 1.0)
+    span = ff.model.members[member].axis.s[-1] * (2.0 if ff.symmetric or case.is_full_span else 1.0)
     V, rho = flight.flow(condition)
     names = []
     if figures is not None:

@@ -37,10 +37,14 @@ CFG = exu.ConfigurationType
 class AttachmentSpec:
     """Rigid attachment of a member's root (its first node): to 'body' (the free-floating body,
     at the member's start point, which may lie off the body node), 'ground' (clamped) or the name
-    of another member, at its node at arc length s (m), which must coincide with the start point."""
+    of another member, at its node at arc length s (m), which must coincide with the start point.
+    end: the member's last node (its end point) is the one attached (a member running toward its
+    attachment, e.g. the mirrored left half of a full-span wing, built from its tip inward so that
+    its section frames are the mirror images of the right half's)."""
 
     to: str
     s: float = 0.0
+    end: bool = False
 
 
 @dataclass
@@ -405,8 +409,8 @@ class BeamModel:
                 master = self.body_node
             else:
                 parent = self.members[to]
-                master = parent.nodes[attachment_node(parent.axis, h.axis, m.attach.s, to, where)]
-            for node in (h.nodes if m.rigid else h.nodes[:1]):
+                master = parent.nodes[attachment_node(parent.axis, h.axis, m.attach.s, to, where, m.attach.end)]
+            for node in (h.nodes if m.rigid else h.nodes[-1:] if m.attach.end else h.nodes[:1]):
                 if master is None:
                     self._fix_node(node)
                     self.clamped_nodes.append(node)
@@ -685,11 +689,11 @@ class BeamModel:
         return m
 
 
-def attachment_node(parent_axis, axis, s, parent, where):
+def attachment_node(parent_axis, axis, s, parent, where, end=False):
     """Index of the node of the parent member (AxisDiscretisation parent_axis, name `parent`) at
     arc length s, where a member (axis) is attached; InputError naming <where>.attach.s when s is
     beyond the parent or not at one of its nodes, <where>.start_G when that node is not the
-    member's start point."""
+    member's start point (end: its end point)."""
     total = float(parent_axis.s[-1])
     tolerance = 1e-6 * max(1.0, total)
     if not (np.isfinite(s) and s <= total + tolerance):
@@ -699,9 +703,10 @@ def attachment_node(parent_axis, axis, s, parent, where):
     if abs(parent_axis.s[i] - s) > tolerance:
         raise InputError(f"{where}.attach.s", f"must be at a node of member {parent!r} (the nearest is at "
                          f"s = {parent_axis.s[i]:.6g} m)")
-    gap = float(np.linalg.norm(parent_axis.r_G[i] - axis.r_G[0]))
+    gap = float(np.linalg.norm(parent_axis.r_G[i] - axis.r_G[-1 if end else 0]))
     if gap > tolerance:
-        raise InputError(f"{where}.start_G", f"must coincide with the attachment point on member {parent!r} at "
+        raise InputError(f"{where}.start_G", f"{'its end point ' if end else ''}must coincide with the attachment point "
+                         f"on member {parent!r} at "
                          f"s = {s:g} m, {np.round(parent_axis.r_G[i], 9).tolist()} ({gap:.3g} m away)")
     return i
 

@@ -243,15 +243,16 @@ def _longitudinal_error(pair):
 
 
 def test_helios_full_span_trim_equals_the_half_model(helios):
-    # acceptance 1e-6; measured 2e-11 (alpha, thrust, flap; trim tolerance 1e-9 of the weight)
+    # acceptance 1e-6; measured 1.8e-10 (thrust), 1.3e-10 (alpha), 9e-12 (flap); trim tolerance 1e-9 of the weight
     assert _trim_error(helios) < 1e-6
 
 
 def test_helios_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios):
     """Acceptance 1e-6 over the phugoid, the short period and every symmetric mode of the 20
-    slowest: measured 1.1e-7 (phugoid), 6e-8 (short period), below 3e-8 for the others. The two
-    models are built independently (one mirrored member, no symmetry constraint, against the
-    half member with its plane constraints), so their agreement checks the mirroring and the
+    slowest: measured 5.3e-8 (phugoid), 3e-9 (short period), below 4e-8 for the others. The two
+    models are built independently (the half member and its mirrored image joined at the plane,
+    no symmetry constraint, against the half member with its plane constraints), so their
+    agreement checks the mirroring and the
     linearisation's accuracy: the flight modes' eigen-solve is refined (extended-precision
     stiffness residual) and solved in exact rigid-body / elastic coordinates; without either the
     two differ by 2e-5 (round-off of the 1e10 N/m axial stiffness beside 0.1 1/s flight modes)."""
@@ -269,22 +270,34 @@ def test_helios_full_span_adds_the_lateral_modes(helios):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the BWB axis has a kink (V) at the centre: the one-member full span carries "
-                   "the bisector frame at the middle node and spreads the kink over the two centre elements, the half "
-                   "model has a sharp kink at its root (the symmetry plane): 1.9 % in the trim angle of attack; a sharp "
-                   "centre needs two members held at the body node, and free flight takes one lifting member")
 def test_bwb_full_span_trim_equals_the_half_model_to_1e_6(bwb):
+    """The BWB's reference axis has a kink (V) at the centre (the body swept 8 deg forward on
+    either side): the full span's right member keeps the half model's frame at the plane node and
+    the mirrored left member its image, so the kink is as sharp as in the half model. Acceptance
+    1e-6; measured 7.8e-11 (flap), 2.9e-11 (alpha), 5e-12 (thrust) at the default trim tolerance
+    (1e-6 of the weight). One member through the centre (a bisector frame there, the kink spread
+    over the two centre elements) was 8.2 % (flap) apart."""
     assert _trim_error(bwb) < 1e-6
 
 
 @pytest.mark.slow
-def test_bwb_full_span_trim_and_modes_regression(bwb):
-    # measured: trim 8.2 % (flap), 1.9 % (alpha), 0.41 % (thrust); short period 0.18 %, phugoid 0.015 %
+def test_bwb_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(bwb):
+    """Acceptance 1e-6 over the phugoid, the short period and every symmetric mode of the 20
+    slowest (as for the Helios): measured 3.5e-9 (short period), 1.8e-9 (phugoid), below 3e-9 for
+    the others (an independent build: the half member with its plane constraints against the
+    two joined members without them)."""
+    assert _longitudinal_error(bwb) < 1e-6
     half, full = bwb
-    assert _trim_error(bwb) < 0.15
-    for key, tol in (("phugoid", 1e-3), ("short_period", 6e-3)):
-        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < tol
-    # the lateral modes (docs/full-span.md): roll -11.27 +- 6.55i, spiral -0.0070, Dutch roll 0.0006 +- 0.0024i
+    for key in ("phugoid", "short_period"):
+        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1e-6
+
+
+@pytest.mark.slow
+def test_bwb_full_span_adds_the_lateral_modes(bwb):
+    # measured (condition id1, 68 m/s, strip, max_frequency 50 rad/s): roll -11.27 + 6.55i (coupled
+    # with the wing's antisymmetric bending), spiral -0.0060, Dutch roll +0.0034 + 1.055i 1/s
+    half, full = bwb
+    assert half["modes"].keys() == {"phugoid", "short_period"}
     assert all(full["modes"][k] is not None for k in ("roll", "spiral", "dutch_roll"))
 
 

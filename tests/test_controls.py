@@ -207,7 +207,10 @@ def test_antisymmetric_control_of_a_half_case_flies_in_its_full_span_analyses_on
     case = validate_case(d)
     full = case.for_analysis(case.analyses["flight"])
     from mbs_wing.physics.model import build_model
-    gains = full.control_gains(build_model(full.model_spec()))["aileron"]
+    model = build_model(full.model_spec())
+    # over the coupling's strips (the right member's, then the mirrored left member's)
+    gains = full.coupling_gains(full.control_gains(model), full.control_surfaces(), model,
+                                full.lifting_members())["aileron"]
     assert gains.max() == 1.0 and gains.min() == -1.0 and gains.sum() == 0.0     # right up, left down
     d["analyses"]["half"] = dict(d["analyses"]["flight"], full_span=False)
     error = _error(d)

@@ -108,8 +108,8 @@ def test_bend_twist_coupled_full_span_is_mirror_symmetric_and_its_right_half_is_
     member, no mirrored sections, no left member joined to it). With the inner segment swept
     forward and with dihedral ('kinked': a V at the centre, sharp in the half model) the right
     half's first element keeps the half model's frame, the left member's last element its mirror
-    image. Measured: 6e-14 m asymmetry, 2e-13 m from the half model (straight and kinked) at a tip
-    deflection of 0.25 m; tolerance 1e-9 m. Without the section mirroring the asymmetry is 117 mm
+    image. Measured: asymmetry 1.3e-13 m (straight) / 2.4e-13 m (kinked), 9e-15 / 3.3e-13 m from
+    the half model at tip deflections of 0.25 / 0.22 m; tolerance 1e-9 m. Without the section mirroring the asymmetry is 117 mm
     (checked below)."""
     raw = tomllib.loads(HALF_WING)
     raw["members"]["wing"]["segments"][0]["direction_G"] = centre_direction
@@ -141,6 +141,47 @@ def test_bend_twist_coupled_full_span_is_mirror_symmetric_and_its_right_half_is_
     solve_static(wrong, StaticSettings(n_steps=4))
     r_wrong = wrong.node_positions("wing~left")[::-1]
     assert np.abs(r_wrong @ MIRROR_G - wrong.node_positions("wing")).max() > 0.05
+
+
+def test_half_model_of_joined_members_mirrors_member_by_member():
+    """A half model of two joined members (the swept dihedral outer part attached at the kink, a
+    tip load on it) mirrors member by member: each image joined by its end where the original's
+    start is (the outer image to the inner image's node at the kink). Independent checks as
+    above: the loaded full span, clamped at the centre, is mirror-symmetric and its right half is
+    the clamped half model. Measured 1.2e-12 m asymmetry, 5.9e-13 m from the half model (tip
+    deflection 0.22 m); tolerance 1e-9 m."""
+    raw = tomllib.loads(HALF_WING)
+    inner, outer = raw["members"]["wing"]["segments"]
+    inner["direction_G"] = [-0.15, 0.98, 0.1]                  # a kinked centre as well
+    raw["members"]["outer"] = {"start_G": list(4.0 * np.array(inner["direction_G"]) / np.linalg.norm(
+        inner["direction_G"])), "segments": [outer], "attach": {"to": "wing", "s": 4.0}}
+    raw["members"]["wing"]["segments"] = [inner]
+    raw["loads"]["tip"].update(member="outer", s=2.0)
+    half = validate_case(copy.deepcopy(raw), name="test")
+    raw["root"]["full_span"] = True
+    full = validate_case(raw, name="test")
+    members = full.data["members"]
+    assert list(members) == ["wing", "outer", "wing~left", "outer~left"]
+    assert members["outer~left"]["attach"] == {"to": "wing~left", "s": pytest.approx(0.0), "end": True}
+    loads = {"tip": 1.0, "tip~left": 1.0, "mid": 1.0, "mid~left": 1.0}
+    model = _static_clamped(full, 0.0, loads)
+    reference = _static_clamped(half, 0.0, {"tip": 1.0, "mid": 1.0})
+    assert abs(reference.tip_displacement("outer")[2]) > 0.2          # a large deflection
+    for name in ("wing", "outer"):
+        r, r_left = model.node_positions(name), model.node_positions(name + "~left")[::-1]
+        assert np.abs(r_left @ MIRROR_G - r).max() < 1e-9
+        assert np.abs(reference.node_positions(name) - r).max() < 1e-9
+
+
+def test_member_in_the_symmetry_plane_is_not_mirrored():
+    raw = tomllib.loads(HALF_WING)
+    raw["members"]["keel"] = {"start_G": [0.0, 0.0, 0.0], "attach": {"to": "body"}, "chord_direction_G": [0.0, 0.0, -1.0],
+                              "segments": [{"type": "straight", "length": 1.0, "direction_G": [1.0, 0.0, 0.0],
+                                            "elements": 2, "section": "coupled"}]}
+    raw["root"]["full_span"] = True
+    with pytest.raises(InputError) as error:
+        validate_case(raw, name="test")
+    assert error.value.field == "members.keel" and "symmetry plane" in str(error.value)
 
 
 def test_full_span_mass_properties_are_twice_the_half_model():

@@ -342,6 +342,38 @@ def test_bwb_full_span_adds_the_lateral_modes(bwb):
     assert all(full["modes"][k] is not None for k in ("roll", "spiral", "dutch_roll"))
 
 
+@pytest.mark.slow
+def test_helios_of_joined_members_full_span_equals_its_half_model():
+    """The Helios half model with its dihedral part a member of its own (attached at the kink, a
+    lifting surface [aero.surfaces] with a flap following the inner one) mirrored to full span
+    member by member (four members, four surfaces, the flaps' images following 'flap'): trim and
+    longitudinal modes as the half model's. Measured: trim 8.4e-11, longitudinal eigenvalues
+    7.1e-8; acceptance 1e-6 (as for the one-member half model)."""
+    raw = tomllib.loads((CASES / "flying_wing.toml").read_text())
+    raw["flight"]["trim"]["tolerance"] = TIGHT_TRIM
+    inner, outer = raw["members"]["half_wing"]["segments"]
+    raw["members"]["half_wing"]["segments"] = [inner]
+    raw["members"]["outer_wing"] = {"start_G": [0.0, 24.384, 0.0], "attach": {"to": "half_wing", "s": 24.384},
+                                    "segments": [outer]}
+    for item in raw["point_masses"] + raw["flight"]["drag_points"]:
+        if item["s"] > 0:
+            item["offset_S"] = [0.0, 0.0, -0.9144]      # the kink node's frame is the inner member's now
+    raw["aero"]["surfaces"] = {"outer_wing": {"member": "outer_wing", "chord": 2.4384, "reference_axis_chord": 0.25}}
+    for key in ("flap_deg", "flap_bounds_deg"):
+        raw["flight"]["trim"].pop(key, None)
+    raw["controls"] = {"flap": {"member": "half_wing", "s_range": [0.0, 24.384], "deflection_deg": 5.73},
+                       "flap_outer": {"member": "outer_wing", "s_range": [0.0, 12.192], "follows": "flap"}}
+    case = validate_case(raw, name="split_helios")
+    full = case.for_analysis({"full_span": True})
+    assert list(full.data["members"]) == ["half_wing", "outer_wing", "half_wing~left", "outer_wing~left"]
+    assert full.data["controls"]["flap_outer~left"]["follows"] == "flap"
+    condition = case.flight_spec().conditions[0]
+    pair = flight_point(case, condition, SETTINGS), flight_point(full, condition, SETTINGS)
+    assert _trim_error(pair) < 1e-6
+    assert _longitudinal_error(pair) < 1e-6
+    assert all(pair[1]["modes"][k] is not None for k in ("roll", "spiral", "dutch_roll"))
+
+
 def test_image_lattice_equals_the_full_lattice_under_a_symmetric_onset_with_lateral_components():
     """A half lattice with its image (mirror plane xz) against the full lattice of the same wing
     mirrored (built independently, no images) under a mirror-symmetric onset field with lateral

@@ -628,7 +628,9 @@ def surface_contact(le, te, mirror_plane=None, tolerance=1e-6):
     over each other (coplanar strips overlapping), or meet at a station line with their chords
     the other way. With mirror_plane 'xz' every surface is also checked against the images of all
     but itself, which may neither have a strip in the symmetry plane nor strips on both sides of
-    it (strip centres; a root chord normal to a swept axis may reach over the plane).
+    it (strip centres; a root chord normal to a swept axis may reach over the plane). Two surfaces
+    that are each other's mirror image across y = 0 (the halves of a full span mirrored from a half
+    model) are checked by the same two rules instead of against each other.
     tolerance: relative to the mean chord.
 
     Returns None or (a, b, strip_a, strip_b, how): surface a meets surface b (b < 0: the image of
@@ -647,18 +649,20 @@ def surface_contact(le, te, mirror_plane=None, tolerance=1e-6):
         others += [(-1 - b, mirrored_G(le[b]), mirrored_G(te[b])) for b in range(len(le))]
     for a in range(len(le)):
         if mirror_plane == "xz":
-            corners_y = np.stack([le[a][:-1, 1], le[a][1:, 1], te[a][:-1, 1], te[a][1:, 1]])
-            centre_y = corners_y.mean(axis=0)
-            in_plane = np.flatnonzero(np.all(np.abs(corners_y) <= tol, axis=0))
-            if in_plane.size:
-                return a, -1 - a, int(in_plane[0]), None, "lies in the symmetry plane y = 0"
-            if np.any(centre_y > tol) and np.any(centre_y < -tol):
-                return a, -1 - a, int(np.argmin(centre_y * np.sign(np.median(centre_y)))), None, \
-                    "crosses the symmetry plane y = 0"
+            own = _image_contact(le[a], te[a], tol)
+            if own is not None:
+                return (a, -1 - a) + own
         for b, le_b, te_b in others:
             if 0 <= b <= a or (b < 0 and -1 - b <= a):
                 # each pair once: a with the later surfaces and their images; a's own image by the two
                 # rules above (a root chord normal to a swept axis may reach over the plane)
+                continue
+            if b >= 0 and _mirror_images(le[a], te[a], le_b, te_b, tol):
+                # a surface and its mirror image (a full span mirrored from a half model) meet at the plane
+                # as a surface and its image do: the same two rules
+                own = _image_contact(le[a], te[a], tol)
+                if own is not None:
+                    return (a, b) + own
                 continue
             if b >= 0 and _reversed_junction(le[a], te[a], le_b, te_b, tol) is not None:
                 return a, b, None, None, ("meets {other} at a station with its chord the other way "
@@ -667,6 +671,27 @@ def surface_contact(le, te, mirror_plane=None, tolerance=1e-6):
             if hit is not None:
                 return (a, b) + hit
     return None
+
+
+def _image_contact(le, te, tol):
+    """(strip, None, how) where a surface meets its own mirror image across y = 0 other than at the
+    plane: a strip in the symmetry plane, or strips on both sides of it (strip centres), else None."""
+    corners_y = np.stack([le[:-1, 1], le[1:, 1], te[:-1, 1], te[1:, 1]])
+    centre_y = corners_y.mean(axis=0)
+    in_plane = np.flatnonzero(np.all(np.abs(corners_y) <= tol, axis=0))
+    if in_plane.size:
+        return int(in_plane[0]), None, "lies in the symmetry plane y = 0"
+    if np.any(centre_y > tol) and np.any(centre_y < -tol):
+        return int(np.argmin(centre_y * np.sign(np.median(centre_y)))), None, "crosses the symmetry plane y = 0"
+    return None
+
+
+def _mirror_images(le_a, te_a, le_b, te_b, tol):
+    """True when surface b's stations are those of surface a mirrored across y = 0 (in either order)."""
+    if le_a.shape != le_b.shape:
+        return False
+    return any(max(np.abs(mirrored_G(le_a)[order] - le_b).max(), np.abs(mirrored_G(te_a)[order] - te_b).max()) <= tol
+               for order in (slice(None), slice(None, None, -1)))
 
 
 def _first_meeting(surface_a, surface_b, tol, margin=1e-7):

@@ -133,10 +133,13 @@ def test_independent_and_stiffened_vlm_trims_agree(independent, stiffened):
 # The project's quasi-steady linearisation (CoupledLinearSystem.quasi_steady: the nonlinear steady
 # lattice's derivatives, no wake states) against the independent stability-derivative model
 # (acceptance: within 1 %). Measured at stiffness x 1e4: phugoid (two real roots, 0.104 and
-# -0.273 1/s: the aircraft is nearly neutral in pitch, M_w = 1.5 N s/m) 1.9e-4, short period (two
-# real roots, -4.30 and -10.17 1/s) 5.3e-5, roll subsidence 1.3e-5, spiral 2.0e-3, Dutch roll
-# 5.1e-4; tolerances a few times those.
-TOLERANCE = {"phugoid": 1e-3, "short_period": 3e-4, "roll": 1e-4, "spiral": 5e-3, "dutch_roll": 2e-3}
+# -0.273 1/s: the aircraft is nearly neutral in pitch, M_w = 1.5 N s/m) 8.6e-4, short period (two
+# real roots, -4.30 and -10.17 1/s) 5.3e-5, roll subsidence 1.3e-5, spiral 4.8e-3, Dutch roll
+# 1.5e-3. The phugoid, the spiral and the Dutch roll sit on the round-off floor of the stiffened
+# tangent: with the trim tolerance 1e-10 instead of 1e-6 they are 1.2e-4, 6.5e-3 and 1.9e-3 (the
+# one-member full span: 1.9e-4 / 2.0e-3 / 5.1e-4 and 5.2e-4 / 6.2e-3 / 1.8e-3). Tolerances a few
+# times those, the spiral at the acceptance value.
+TOLERANCE = {"phugoid": 3e-3, "short_period": 3e-4, "roll": 1e-4, "spiral": 1e-2, "dutch_roll": 5e-3}
 
 
 @pytest.mark.parametrize("mode", list(TOLERANCE))

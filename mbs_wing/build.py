@@ -352,6 +352,12 @@ class Case:
         """True for a full-span aircraft mirrored from a half model ([root] full_span)."""
         return bool(self.data["root"].get("full_span"))
 
+    def mirror_image(self, member):
+        """Name of the member that is the mirror image of `member` in a full-span aircraft mirrored
+        from a half model (built from its tip inward), or None."""
+        name = member + LEFT
+        return name if self.is_full_span and name in self.data["members"] else None
+
     # ------------------------------------------------------------------ load-time checks
     def limit(self, key):
         """Value of [case] limits.<key> (its default when the data has no limits table)."""

@@ -115,7 +115,15 @@ def flight_point(case, condition, settings, stiffness_factor=None, kind="strip",
             "phugoid_real_pair": ff.phugoid_real_pair,
             "short_period_coupled": ff.short_period_coupled,
             "eigenvalues": [[l.real, l.imag, *c.tolist()] for l, c in sorted(modes, key=lambda m: abs(m[0]))[:20]],
-            "deformed_shape": ff.model.node_positions(member).tolist()}
+            "deformed_shape": _span_nodes(case, ff.model, member).tolist()}
+
+
+def _span_nodes(case, model, member):
+    """(n, 3) nodes of the [aero] member; of a mirrored full span from the left tip to the right
+    tip (its image reversed, the plane node once)."""
+    image = case.mirror_image(member)
+    right = model.node_positions(member)
+    return right if image is None else np.vstack([model.node_positions(image)[:-1], right])
 
 
 def guarded_point(case, condition, settings, warnings, stiffness_factor=None, kind="strip", initial=None, **kwargs):

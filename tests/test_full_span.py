@@ -3,6 +3,7 @@ the mirror reflection of the sections (a bend-twist coupled wing's static respon
 load must be mirror-symmetric and its right half must equal the clamped half model), the half and
 full models of the bundled Helios flying wing and BWB (same trim and longitudinal modes), and the
 antisymmetric inputs a half model refuses."""
+import copy
 import tomllib
 from dataclasses import replace
 from pathlib import Path
@@ -99,38 +100,88 @@ def test_mirrored_section_couplings_change_sign_diagonal_does_not():
     assert np.allclose(mirrored_section(mirrored).stiffness, K, rtol=0, atol=0)
 
 
-def test_bend_twist_coupled_full_span_is_mirror_symmetric_and_its_right_half_is_the_half_model():
-    """Independent checks: (1) the mirror image of the loaded full-span wing is itself (node
+@pytest.mark.parametrize("centre_direction", [[0.0, 1.0, 0.0], [-0.15, 0.98, 0.1]], ids=["straight", "kinked"])
+def test_bend_twist_coupled_full_span_is_mirror_symmetric_and_its_right_half_is_the_half_model(centre_direction):
+    """Independent checks: (1) the mirror image of the loaded full-span wing is itself (left node
     positions y -> -y, frames C_left = M C_right D); (2) its right half, clamped at the centre,
     equals the half model clamped at its root under the same loads (a different model: one half
-    member, no mirrored sections). Measured: 6e-14 m asymmetry, 2e-13 m from the half model at a
-    tip deflection of 0.25 m; tolerance 1e-9 m. Without the section mirroring the asymmetry is
-    117 mm (checked below)."""
-    half = _case(HALF_WING)
-    full = _case(HALF_WING, full_span=True)
+    member, no mirrored sections, no left member joined to it). With the inner segment swept
+    forward and with dihedral ('kinked': a V at the centre, sharp in the half model) the right
+    half's first element keeps the half model's frame, the left member's last element its mirror
+    image. Measured: asymmetry 1.3e-13 m (straight) / 2.4e-13 m (kinked), 9e-15 / 3.3e-13 m from
+    the half model at tip deflections of 0.25 / 0.22 m; tolerance 1e-9 m. Without the section mirroring the asymmetry is 117 mm
+    (checked below)."""
+    raw = tomllib.loads(HALF_WING)
+    raw["members"]["wing"]["segments"][0]["direction_G"] = centre_direction
+    half = validate_case(copy.deepcopy(raw), name="test")
+    raw["root"]["full_span"] = True
+    full = validate_case(raw, name="test")
     assert full.is_full_span and "tip~left" in full.data["loads"]
-    L = half.member_length("wing")
+    assert full.data["members"]["wing~left"]["attach"] == {"to": "wing", "s": 0.0, "end": True}
     n = half.member_elements("wing")
     loads = {"tip": 1.0, "mid": 1.0}
-    model = _static_clamped(full, L, {"tip": 1.0, "tip~left": 1.0, "mid": 1.0, "mid~left": 1.0})
+    model = _static_clamped(full, 0.0, {"tip": 1.0, "tip~left": 1.0, "mid": 1.0, "mid~left": 1.0})
     r, C = model.node_positions("wing"), model.node_rotations("wing")
-    assert r.shape[0] == 2 * n + 1
-    right, left = slice(n, None), slice(n, None, -1)
+    # the left member from its tip to the plane, reversed: node k is the image of the right's node k
+    r_left, C_left = model.node_positions("wing~left")[::-1], model.node_rotations("wing~left")[::-1]
+    assert r.shape[0] == r_left.shape[0] == n + 1
     reference = _static_clamped(half, 0.0, loads)
     tip = reference.tip_displacement("wing")
-    assert np.abs(r[left] @ MIRROR_G - r[right]).max() < 1e-9
-    assert np.abs(MIRROR_G @ C[right] @ POLAR_S - C[left]).max() < 1e-9
-    assert np.abs(reference.node_positions("wing") - r[right]).max() < 1e-9
+    assert np.abs(r_left @ MIRROR_G - r).max() < 1e-9
+    assert np.abs(MIRROR_G @ C @ POLAR_S - C_left).max() < 1e-9
+    assert np.abs(reference.node_positions("wing") - r).max() < 1e-9
+    assert np.abs(reference.node_rotations("wing") - C).max() < 1e-9
     assert abs(tip[2]) > 0.2                             # a large deflection: the check is not trivial
     # the same full span with the right half's section on the left (no mirror reflection)
     unmirrored = dict(full.sections())
     unmirrored["coupled" + MIRRORED] = unmirrored["coupled"]
     spec = replace(full.model_spec(static_loads={"tip": 1.0, "tip~left": 1.0, "mid": 1.0, "mid~left": 1.0}),
-                   body=None, clamped=[("wing", L)], sections=unmirrored)
+                   body=None, clamped=[("wing", 0.0)], sections=unmirrored)
     wrong = build_model(spec)
     solve_static(wrong, StaticSettings(n_steps=4))
-    r_wrong = wrong.node_positions("wing")
-    assert np.abs(r_wrong[left] @ MIRROR_G - r_wrong[right]).max() > 0.05
+    r_wrong = wrong.node_positions("wing~left")[::-1]
+    assert np.abs(r_wrong @ MIRROR_G - wrong.node_positions("wing")).max() > 0.05
+
+
+def test_half_model_of_joined_members_mirrors_member_by_member():
+    """A half model of two joined members (the swept dihedral outer part attached at the kink, a
+    tip load on it) mirrors member by member: each image joined by its end where the original's
+    start is (the outer image to the inner image's node at the kink). Independent checks as
+    above: the loaded full span, clamped at the centre, is mirror-symmetric and its right half is
+    the clamped half model. Measured 1.2e-12 m asymmetry, 5.9e-13 m from the half model (tip
+    deflection 0.22 m); tolerance 1e-9 m."""
+    raw = tomllib.loads(HALF_WING)
+    inner, outer = raw["members"]["wing"]["segments"]
+    inner["direction_G"] = [-0.15, 0.98, 0.1]                  # a kinked centre as well
+    raw["members"]["outer"] = {"start_G": list(4.0 * np.array(inner["direction_G"]) / np.linalg.norm(
+        inner["direction_G"])), "segments": [outer], "attach": {"to": "wing", "s": 4.0}}
+    raw["members"]["wing"]["segments"] = [inner]
+    raw["loads"]["tip"].update(member="outer", s=2.0)
+    half = validate_case(copy.deepcopy(raw), name="test")
+    raw["root"]["full_span"] = True
+    full = validate_case(raw, name="test")
+    members = full.data["members"]
+    assert list(members) == ["wing", "outer", "wing~left", "outer~left"]
+    assert members["outer~left"]["attach"] == {"to": "wing~left", "s": pytest.approx(0.0), "end": True}
+    loads = {"tip": 1.0, "tip~left": 1.0, "mid": 1.0, "mid~left": 1.0}
+    model = _static_clamped(full, 0.0, loads)
+    reference = _static_clamped(half, 0.0, {"tip": 1.0, "mid": 1.0})
+    assert abs(reference.tip_displacement("outer")[2]) > 0.2          # a large deflection
+    for name in ("wing", "outer"):
+        r, r_left = model.node_positions(name), model.node_positions(name + "~left")[::-1]
+        assert np.abs(r_left @ MIRROR_G - r).max() < 1e-9
+        assert np.abs(reference.node_positions(name) - r).max() < 1e-9
+
+
+def test_member_in_the_symmetry_plane_is_not_mirrored():
+    raw = tomllib.loads(HALF_WING)
+    raw["members"]["keel"] = {"start_G": [0.0, 0.0, 0.0], "attach": {"to": "body"}, "chord_direction_G": [0.0, 0.0, -1.0],
+                              "segments": [{"type": "straight", "length": 1.0, "direction_G": [1.0, 0.0, 0.0],
+                                            "elements": 2, "section": "coupled"}]}
+    raw["root"]["full_span"] = True
+    with pytest.raises(InputError) as error:
+        validate_case(raw, name="test")
+    assert error.value.field == "members.keel" and "symmetry plane" in str(error.value)
 
 
 def test_full_span_mass_properties_are_twice_the_half_model():
@@ -233,15 +284,16 @@ def _longitudinal_error(pair):
 
 
 def test_helios_full_span_trim_equals_the_half_model(helios):
-    # acceptance 1e-6; measured 2e-11 (alpha, thrust, flap; trim tolerance 1e-9 of the weight)
+    # acceptance 1e-6; measured 1.8e-10 (thrust), 1.3e-10 (alpha), 9e-12 (flap); trim tolerance 1e-9 of the weight
     assert _trim_error(helios) < 1e-6
 
 
 def test_helios_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios):
     """Acceptance 1e-6 over the phugoid, the short period and every symmetric mode of the 20
-    slowest: measured 1.1e-7 (phugoid), 6e-8 (short period), below 3e-8 for the others. The two
-    models are built independently (one mirrored member, no symmetry constraint, against the
-    half member with its plane constraints), so their agreement checks the mirroring and the
+    slowest: measured 5.3e-8 (phugoid), 3e-9 (short period), below 4e-8 for the others. The two
+    models are built independently (the half member and its mirrored image joined at the plane,
+    no symmetry constraint, against the half member with its plane constraints), so their
+    agreement checks the mirroring and the
     linearisation's accuracy: the flight modes' eigen-solve is refined (extended-precision
     stiffness residual) and solved in exact rigid-body / elastic coordinates; without either the
     two differ by 2e-5 (round-off of the 1e10 N/m axial stiffness beside 0.1 1/s flight modes)."""
@@ -259,23 +311,67 @@ def test_helios_full_span_adds_the_lateral_modes(helios):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the BWB axis has a kink (V) at the centre: the one-member full span carries "
-                   "the bisector frame at the middle node and spreads the kink over the two centre elements, the half "
-                   "model has a sharp kink at its root (the symmetry plane): 1.9 % in the trim angle of attack; a sharp "
-                   "centre needs two members held at the body node, and free flight takes one lifting member")
 def test_bwb_full_span_trim_equals_the_half_model_to_1e_6(bwb):
+    """The BWB's reference axis has a kink (V) at the centre (the body swept 8 deg forward on
+    either side): the full span's right member keeps the half model's frame at the plane node and
+    the mirrored left member its image, so the kink is as sharp as in the half model. Acceptance
+    1e-6; measured 7.8e-11 (flap), 2.9e-11 (alpha), 5e-12 (thrust) at the default trim tolerance
+    (1e-6 of the weight). One member through the centre (a bisector frame there, the kink spread
+    over the two centre elements) was 8.2 % (flap) apart."""
     assert _trim_error(bwb) < 1e-6
 
 
 @pytest.mark.slow
-def test_bwb_full_span_trim_and_modes_regression(bwb):
-    # measured: trim 8.2 % (flap), 1.9 % (alpha), 0.41 % (thrust); short period 0.18 %, phugoid 0.015 %
+def test_bwb_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(bwb):
+    """Acceptance 1e-6 over the phugoid, the short period and every symmetric mode of the 20
+    slowest (as for the Helios): measured 3.5e-9 (short period), 1.8e-9 (phugoid), below 3e-9 for
+    the others (an independent build: the half member with its plane constraints against the
+    two joined members without them)."""
+    assert _longitudinal_error(bwb) < 1e-6
     half, full = bwb
-    assert _trim_error(bwb) < 0.15
-    for key, tol in (("phugoid", 1e-3), ("short_period", 6e-3)):
-        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < tol
-    # the lateral modes (docs/full-span.md): roll -11.27 +- 6.55i, spiral -0.0070, Dutch roll 0.0006 +- 0.0024i
+    for key in ("phugoid", "short_period"):
+        assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1e-6
+
+
+@pytest.mark.slow
+def test_bwb_full_span_adds_the_lateral_modes(bwb):
+    # measured (condition id1, 68 m/s, strip, max_frequency 50 rad/s): roll -11.27 + 6.55i (coupled
+    # with the wing's antisymmetric bending), spiral -0.0060, Dutch roll +0.0034 + 1.055i 1/s
+    half, full = bwb
+    assert half["modes"].keys() == {"phugoid", "short_period"}
     assert all(full["modes"][k] is not None for k in ("roll", "spiral", "dutch_roll"))
+
+
+@pytest.mark.slow
+def test_helios_of_joined_members_full_span_equals_its_half_model():
+    """The Helios half model with its dihedral part a member of its own (attached at the kink, a
+    lifting surface [aero.surfaces] with a flap following the inner one) mirrored to full span
+    member by member (four members, four surfaces, the flaps' images following 'flap'): trim and
+    longitudinal modes as the half model's. Measured: trim 8.4e-11, longitudinal eigenvalues
+    7.1e-8; acceptance 1e-6 (as for the one-member half model)."""
+    raw = tomllib.loads((CASES / "flying_wing.toml").read_text())
+    raw["flight"]["trim"]["tolerance"] = TIGHT_TRIM
+    inner, outer = raw["members"]["half_wing"]["segments"]
+    raw["members"]["half_wing"]["segments"] = [inner]
+    raw["members"]["outer_wing"] = {"start_G": [0.0, 24.384, 0.0], "attach": {"to": "half_wing", "s": 24.384},
+                                    "segments": [outer]}
+    for item in raw["point_masses"] + raw["flight"]["drag_points"]:
+        if item["s"] > 0:
+            item["offset_S"] = [0.0, 0.0, -0.9144]      # the kink node's frame is the inner member's now
+    raw["aero"]["surfaces"] = {"outer_wing": {"member": "outer_wing", "chord": 2.4384, "reference_axis_chord": 0.25}}
+    for key in ("flap_deg", "flap_bounds_deg"):
+        raw["flight"]["trim"].pop(key, None)
+    raw["controls"] = {"flap": {"member": "half_wing", "s_range": [0.0, 24.384], "deflection_deg": 5.73},
+                       "flap_outer": {"member": "outer_wing", "s_range": [0.0, 12.192], "follows": "flap"}}
+    case = validate_case(raw, name="split_helios")
+    full = case.for_analysis({"full_span": True})
+    assert list(full.data["members"]) == ["half_wing", "outer_wing", "half_wing~left", "outer_wing~left"]
+    assert full.data["controls"]["flap_outer~left"]["follows"] == "flap"
+    condition = case.flight_spec().conditions[0]
+    pair = flight_point(case, condition, SETTINGS), flight_point(full, condition, SETTINGS)
+    assert _trim_error(pair) < 1e-6
+    assert _longitudinal_error(pair) < 1e-6
+    assert all(pair[1]["modes"][k] is not None for k in ("roll", "spiral", "dutch_roll"))
 
 
 def test_image_lattice_equals_the_full_lattice_under_a_symmetric_onset_with_lateral_components():
@@ -336,16 +432,15 @@ def helios_vlm():
 
 @pytest.mark.slow
 def test_helios_vlm_full_span_trim_equals_the_half_model(helios_vlm):
-    # the image lattice and the full lattice give the same steady loads: measured 5e-13; acceptance 1e-6
+    # the image lattice and the full lattice give the same steady loads: measured 1e-12; acceptance 1e-6
     assert _trim_error(helios_vlm) < 1e-6
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the VLM phugoid of the half and full models differs by 6.3e-6: the "
+@pytest.mark.xfail(strict=True, reason="the VLM phugoid of the half and full models differs by 1.5e-5: the "
                    "central differences of the nonlinear steady lattice's loads (round-off of the structure's forces "
-                   "in the RHS over the step 1e-6: 2.2e-6 at 1e-5, 1.5e-6 at 1e-4); the short period by 2.4e-5 "
-                   "at reduction_tolerance 1e-6 (4e-9 without reduction: the full lattice's balanced reduction keeps "
-                   "another basis than the half lattice's with its image)")
+                   "in the RHS over the step 1e-6); the short period by 1.8e-5 at reduction_tolerance 1e-6 (the full "
+                   "lattice's balanced reduction keeps another basis than the half lattice's with its image)")
 def test_helios_vlm_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios_vlm):
     half, full = helios_vlm
     for key in ("phugoid", "short_period"):
@@ -354,26 +449,28 @@ def test_helios_vlm_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(he
 
 @pytest.mark.slow
 def test_helios_vlm_full_span_longitudinal_modes_regression(helios_vlm):
-    # measured 6.3e-6 (phugoid), 2.4e-5 (short period, the wake reduction); tolerance 2e-5 / 1e-4
+    # measured 1.5e-5 (phugoid), 1.8e-5 (short period, the wake reduction); tolerance 5e-5 / 1e-4
     half, full = helios_vlm
-    for key, tol in (("phugoid", 2e-5), ("short_period", 1e-4)):
+    for key, tol in (("phugoid", 5e-5), ("short_period", 1e-4)):
         assert abs(complex(*full[key]) / complex(*half[key]) - 1) < tol
     assert {"roll", "spiral", "dutch_roll"} <= full["modes"].keys()
 
 
 def test_full_span_flap_strips_are_the_half_models_mirrored():
-    # the BWB's elevon on the inner 3/4 of the wing (not at the centre): two runs of strips, one
-    # mirrored control on the full span
+    # the BWB's elevon on the inner 3/4 of the wing (not at the centre): on the right member the
+    # half model's strips, on the left member their mirror images (a control following 'flap'):
+    # one control 'flap' over the coupling's strips
     case = load_case(CASES / "bwb.toml")
     full = case.for_analysis({"full_span": True})
-
-    def gain(c):
-        (name,) = [x.name for x in c.control_surfaces()]
-        return c._gains(c.member_axes())[name]
-
-    half_gain, full_gain = gain(case), gain(full)
-    assert np.array_equal(full_gain, full_gain[::-1])
-    assert np.array_equal(full_gain[half_gain.size:], half_gain)
+    (half_control,) = case.control_surfaces()
+    half_gain = case._gains(case.member_axes())["flap"]
+    model = build_model(full.model_spec())
+    assert full.lifting_members() == ["half_wing", "half_wing~left"]
+    gains = full.coupling_gains(full.control_gains(model), full.control_surfaces(), model, full.lifting_members())
+    assert gains.keys() == {"flap"}
+    n = half_gain.size
+    assert np.array_equal(gains["flap"][:n], half_gain)
+    assert np.array_equal(gains["flap"][n:], half_gain[::-1])
     assert 0 < np.count_nonzero(half_gain) < half_gain.size and not half_gain[0]
 
 

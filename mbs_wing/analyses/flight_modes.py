@@ -86,9 +86,10 @@ def flight_point(case, condition, settings, stiffness_factor=None, kind="strip",
     modes, phugoid, short = ff.flight_modes(system, reference_length=reference_length,
                                             max_frequency=settings["max_frequency"])
     # the [aero] member's: its tip deflection and span (the reference span of the shares and the
-    # mode shapes; the coupling's reference length is its mean chord)
+    # mode shapes; the coupling's reference length is its mean chord); a half model's and a mirrored
+    # full span's [aero] member is the right half wing
     member = ff.coupling.member
-    span = ff.model.members[member].axis.s[-1] * (2.0 if ff.symmetric else 1.0)
+    span = ff.model.members[member].axis.s[-1] * (2.0 if ff.symmetric or case.is_full_span else 1.0)
     V, rho = flight.flow(condition)
     names = []
     if figures is not None:
@@ -114,7 +115,15 @@ def flight_point(case, condition, settings, stiffness_factor=None, kind="strip",
             "phugoid_real_pair": ff.phugoid_real_pair,
             "short_period_coupled": ff.short_period_coupled,
             "eigenvalues": [[l.real, l.imag, *c.tolist()] for l, c in sorted(modes, key=lambda m: abs(m[0]))[:20]],
-            "deformed_shape": ff.model.node_positions(member).tolist()}
+            "deformed_shape": _span_nodes(case, ff.model, member).tolist()}
+
+
+def _span_nodes(case, model, member):
+    """(n, 3) nodes of the [aero] member; of a mirrored full span from the left tip to the right
+    tip (its image reversed, the plane node once)."""
+    image = case.mirror_image(member)
+    right = model.node_positions(member)
+    return right if image is None else np.vstack([model.node_positions(image)[:-1], right])
 
 
 def guarded_point(case, condition, settings, warnings, stiffness_factor=None, kind="strip", initial=None, **kwargs):

@@ -39,7 +39,7 @@ from .atmosphere import eas_from_mach, eas_to_tas, isa, tas_from_mach, tas_to_ea
 from .errors import AeroInputError  # noqa: F401
 from .lattice import (ControlSurface, Lattice, build_lattice_from_planform,  # noqa: F401
                       build_lattice_from_sections)
-from .model_reduction import reduce_operator
+from .model_reduction import reduce_mirror_symmetric, reduce_operator
 from .strip import StripGeometry, StripTheory, jones_C, strips_from_sections  # noqa: F401
 from .vlm_steady import SteadyResult, SteadyVLM, StripLoads, solve_steady  # noqa: F401
 from .vlm_steady_gain import steady_normalwash_gain
@@ -94,13 +94,16 @@ def vlm_operator(sections: SectionFrames, n_chordwise=4, spanwise_subdivisions=1
 
     reduction_tolerance > 0: the wake states are replaced by a balanced reduction
     (aero.model_reduction) whose relative error bound 2 sum sigma_discarded / sigma_1 is at most
-    this; the basis is balanced for every collocation normalwash (kinematics and gusts share
+    this (a lattice mirror-symmetric about y = 0, images aside, is reduced in its symmetric and
+    antisymmetric parts, each to this bound of its own sigma_1: its symmetric part is then the
+    half lattice's with images, reduced alike; reduce_mirror_symmetric); the basis is balanced for every collocation normalwash (kinematics and gusts share
     it); 0 keeps the full wake. reduction_method: 'residualise' (exact steady gain) or
     'truncate'.
 
     Attributes: ``lattice``; ``unsteady_model(flow)`` the full UnsteadyVLM;
     ``normalwash_state_space(flow)`` the state space with the collocation normalwash as input
-    (the gust input), sharing the states of provider(flow); ``steady_gain(flow)``; ``reduction``
+    (the gust input), sharing the states of provider(flow); ``steady_gain(flow)``;
+    ``reduction_basis(flow)`` the reduction's balanced basis; ``reduction``
     a dict describing the last reduction (None without one)."""
     if not (np.isfinite(reduction_tolerance) and reduction_tolerance >= 0):
         raise AeroInputError(f"reduction_tolerance: must be >= 0, got {reduction_tolerance!r}")
@@ -148,19 +151,34 @@ def vlm_operator(sections: SectionFrames, n_chordwise=4, spanwise_subdivisions=1
         full = unit["full"]
         if reduction_tolerance > 0 and full.n_states and unit["reduced"] is None:
             # built when the states are first needed (a trim asks only for steady gains)
-            rom = reduce_operator(full.A, full.B, full.C, reduction_tolerance, method=reduction_method,
-                                  structure=unit["model"].state_matrix_structure())
+            model = unit["model"]
+            mirror = model.mirror_permutations()
+            if mirror is None:
+                rom = reduce_operator(full.A, full.B, full.C, reduction_tolerance, method=reduction_method,
+                                      structure=model.state_matrix_structure())
+            else:
+                # a mirror-symmetric lattice: its symmetric and antisymmetric parts reduced apart
+                rom = reduce_mirror_symmetric(full.A, full.B, full.C, mirror[0], reduction_tolerance,
+                                              method=reduction_method, structure=model.state_matrix_structure())
             A, B, C, D = rom.matrices(full.B, full.D)
             unit["reduced"] = StateSpace(A, B, C, D, full.E, "normalwash", "section")
+            unit["basis"] = rom.basis
             unit["info"] = {"full_states": full.n_states, "states": rom.order, "method": rom.method,
                             "tolerance": float(reduction_tolerance),
-                            "relative_error_bound": rom.relative_error_bound}
+                            "relative_error_bound": rom.relative_error_bound,
+                            "mirror_symmetric": mirror is not None}
         ss = unit["reduced"] or full
         provider.reduction = unit["info"]
         return ss.at_flow(V, rho)
 
     def provider(flow):
         return normalwash_state_space(flow).with_input_map(W_kin, "kinematics")
+
+    def reduction_basis(flow):
+        """The BalancedBasis of the wake reduction along flow's direction (its first `states`
+        columns the kept states), None without a reduction."""
+        normalwash_state_space(flow)
+        return _unit(flow)[0].get("basis")
 
     gains = {}    # flow direction -> steady kinematics gain at unit speed and density
 
@@ -184,6 +202,7 @@ def vlm_operator(sections: SectionFrames, n_chordwise=4, spanwise_subdivisions=1
     provider.lattice = lat
     provider.unsteady_model = unsteady_model
     provider.normalwash_state_space = normalwash_state_space
+    provider.reduction_basis = reduction_basis
     provider.gust_points = gust_points
     provider.steady_gain = steady_gain
     provider.reduction = None

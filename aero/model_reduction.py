@@ -429,3 +429,92 @@ def reduce_operator(A, B, C, tolerance=1e-5, order=None, method="residualise", b
     A_b = basis.T_l @ A_T_r
     C_b = np.asarray(C, float) @ basis.T_r
     return ReducedOperator(basis, r, method, A_b, C_b)
+
+
+def mirror_coordinates(p_x):
+    """Orthonormal sparse bases (V_s, V_a) of the states that a mirror permutation p_x (an
+    involution: state i of the mirrored system is state p_x[i]) leaves unchanged and reverses:
+    (e_i + e_p(i)) / sqrt 2 and (e_i - e_p(i)) / sqrt 2 per pair, e_i for a state on the plane."""
+    import scipy.sparse as sp
+    p_x = np.asarray(p_x, dtype=int)
+    n = p_x.size
+    if not np.array_equal(p_x[p_x], np.arange(n)):
+        raise AeroInputError("mirror permutation: must be an involution")
+    i = np.arange(n)
+    pairs = i[i < p_x]
+    fixed = i[i == p_x]
+    c = 1.0 / np.sqrt(2.0)
+    n_s = pairs.size + fixed.size
+    rows = np.concatenate([pairs, p_x[pairs], fixed])
+    cols = np.concatenate([np.arange(pairs.size), np.arange(pairs.size), pairs.size + np.arange(fixed.size)])
+    V_s = sp.csc_matrix((np.r_[np.full(2 * pairs.size, c), np.ones(fixed.size)], (rows, cols)), shape=(n, n_s))
+    V_a = sp.csc_matrix((np.r_[np.full(pairs.size, c), np.full(pairs.size, -c)],
+                         (np.r_[pairs, p_x[pairs]], np.r_[np.arange(pairs.size), np.arange(pairs.size)])),
+                        shape=(n, pairs.size))
+    return V_s, V_a
+
+
+@dataclass
+class MirrorReducedOperator(ReducedOperator):
+    """A ReducedOperator of a mirror-symmetric model whose symmetric and antisymmetric parts were
+    balanced and truncated separately (reduce_mirror_symmetric); parts: their (order, error bound
+    2 sum sigma_discarded, sigma_1)."""
+    parts: tuple = ()
+
+    @property
+    def error_bound(self):
+        # the parts are decoupled in symmetric / antisymmetric inputs and outputs: the larger
+        return max((b for _, b, _ in self.parts), default=0.0)
+
+    @property
+    def relative_error_bound(self):
+        s1 = max((s for _, _, s in self.parts), default=0.0)
+        return self.error_bound / s1 if s1 > 0 else 0.0
+
+
+def reduce_mirror_symmetric(A, B, C, p_x, tolerance=1e-5, method="residualise", structure=None):
+    """Balanced reduction of a mirror-symmetric (A, B, C) (p_x its state permutation: A and the
+    input and output maps commute with the mirror) in its symmetric and antisymmetric states
+    (mirror_coordinates), each part balanced for itself and truncated to the relative bound
+    `tolerance` of its own sigma_1. The two parts are decoupled (A is block diagonal in them,
+    symmetric inputs reach only symmetric outputs), so the model's error is the larger of the
+    parts' and stays within tolerance x sigma_1 of the whole; and the symmetric part is the
+    model a half lattice with its mirror image has (the same Hankel singular values), reduced
+    the same way: a full-span model reduces to its half model's symmetric response plus its
+    antisymmetric one. Reducing the whole model at once keeps another basis: its order follows
+    the sum of both parts' discarded values, so its symmetric part is truncated elsewhere.
+
+    The kept states are [symmetric, antisymmetric]; the basis projects the whole (A, C) (a
+    round-off asymmetry is kept, not dropped). structure: A as a SparsePlusLowRank."""
+    if method not in METHODS:
+        raise AeroInputError(f"reduction method: must be one of {METHODS}, got {method!r}")
+    A = np.asarray(A, float)
+    B = np.asarray(B, float)
+    C = np.asarray(C, float)
+    kept_r, kept_l, rest_r, rest_l, hsv_kept, hsv_rest, parts = [], [], [], [], [], [], []
+    for V in mirror_coordinates(p_x):
+        if V.shape[1] == 0:
+            continue
+        A_p = np.asarray(V.T @ np.asarray(V.T @ A.T).T)
+        B_p = np.asarray(V.T @ B)
+        C_p = np.asarray(V.T @ C.T).T
+        part_structure = None
+        if structure is not None:
+            part_structure = SparsePlusLowRank((V.T @ structure.S @ V).tocsc(), np.asarray(V.T @ structure.U),
+                                               np.asarray(V.T @ structure.W.T).T)
+        basis = cached_balanced_basis(A_p, B_p, C_p, part_structure)
+        r = basis.order_for(tolerance)
+        k = basis.T_r.shape[1]
+        kept_r.append(V @ basis.T_r[:, :r])
+        rest_r.append(V @ basis.T_r[:, r:k])
+        kept_l.append(np.asarray((V @ basis.T_l[:r].T).T))
+        rest_l.append(np.asarray((V @ basis.T_l[r:k].T).T))
+        hsv_kept.append(basis.hsv[:r])
+        hsv_rest.append(basis.hsv[r:k])
+        parts.append((r, basis.error_bound(r), float(basis.hsv[0]) if basis.hsv.size else 0.0))
+    T_r = np.hstack(kept_r + rest_r)
+    T_l = np.vstack(kept_l + rest_l)
+    A_T_r = structure.matvec(T_r) if structure is not None else A @ T_r
+    basis = BalancedBasis(np.concatenate(hsv_kept + hsv_rest), T_r, T_l)
+    return MirrorReducedOperator(basis, sum(r for r, _, _ in parts), method, T_l @ A_T_r, C @ T_r,
+                                 parts=tuple(parts))

@@ -498,6 +498,56 @@ class UnsteadyVLM:
         from .model_reduction import SparsePlusLowRank
         return SparsePlusLowRank(sp.csc_matrix(self.A_T), self.T0, self.Pb[self.te_idx])
 
+    def mirror_permutations(self, rtol=1e-9):
+        """(p_x, p_u, p_y) index permutations of the states, the collocation normalwash inputs and
+        the section outputs onto their mirror images in the plane y = 0 (state i of the mirrored
+        flow is state p_x[i] of this one), or None when the lattice, the flow or the model is not
+        mirror-symmetric there to rtol (relative to the lattice's size and each matrix's largest
+        entry) or has images already (a half lattice). The wake states of a spanwise column
+        follow its trailing-edge panel."""
+        lat = self.lattice
+        if lat.mirror_plane is not None or abs(self.e_V[1]) > rtol:
+            return None
+        size = float(np.max(np.ptp(lat.colloc_G, axis=0))) or 1.0
+
+        def matching(points):
+            mirrored = points * np.array([1.0, -1.0, 1.0])
+            d = np.linalg.norm(points[None, :, :] - mirrored[:, None, :], axis=-1)
+            j = np.argmin(d, axis=1)
+            ok = d[np.arange(len(points)), j].max() <= rtol * size and np.array_equal(np.sort(j), np.arange(len(j)))
+            return j if ok else None
+
+        p_u = matching(lat.colloc_G)
+        p_s = matching(lat.strip_ref_G)
+        if p_u is None or p_s is None:
+            return None
+        # wake column of each trailing-edge panel, in state order: state xo + k Ns + j
+        column_panel = self.te_idx
+        column_of_panel = {int(q): c for c, q in enumerate(column_panel)}
+        if any(int(p_u[q]) not in column_of_panel for q in column_panel):
+            return None
+        p_col = np.array([column_of_panel[int(p_u[q])] for q in column_panel])
+        starts = np.concatenate([[xo] * s.n_spanwise for s, xo in zip(lat.surfaces, self.x_offsets)])
+        local = np.concatenate([np.arange(s.n_spanwise) for s in lat.surfaces])
+        widths = np.concatenate([[s.n_spanwise] * s.n_spanwise for s in lat.surfaces])
+        k = np.arange(self.K)[:, None]
+        index = starts[None, :] + k * widths[None, :] + local[None, :]          # (K, columns)
+        p_x = np.empty(self.A.shape[0], dtype=int)
+        p_x[index.reshape(-1)] = index[:, p_col].reshape(-1)
+        n_out = self.G_circ.shape[0]
+        if n_out % lat.n_strips:
+            return None
+        p_y = np.concatenate([b * lat.n_strips + p_s for b in range(n_out // lat.n_strips)])
+
+        def symmetric(M, rows, cols):
+            scale = float(np.max(np.abs(M))) or 1.0
+            return float(np.max(np.abs(M[np.ix_(rows, cols)] - M))) <= rtol * scale
+
+        if not (symmetric(self.A, p_x, p_x) and symmetric(self.B, p_x, p_u)
+                and symmetric(self.G_circ @ self.Pb, p_y, p_x)):
+            return None
+        return p_x, p_u, p_y
+
     def rhs(self, x, w):
         """dx/dt for wake state x and collocation normalwash w, using the sparse structure
         (cheaper than the dense A for large wakes)."""

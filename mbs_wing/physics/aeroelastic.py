@@ -429,11 +429,12 @@ def steady_load_derivatives(coupling, free, state, h_q=1e-6, h_v=1e-4):
     aerodynamic generalised forces at `state` (SystemState, at rest), by central differences of
     Exudyn's RHS with the aerodynamics in its steady mode minus the same with it off.
 
-    The difference carries the round-off of the structure's forces in the RHS (eps |f_struct| / h):
-    at h_q = 1e-5 it is smaller (the VLM Helios' phugoid of the half and full models 2.2e-6 apart
-    against 6.3e-6), but a step that large moved a linear thrust response of the small flying wing
-    (tests/test_flight_response.py) by 8e-4 of its peak (strip loads that are not smooth at that
-    scale); 1e-6 stays."""
+    The right-hand sides are evaluated with the elastic forces off (BeamModel.elastic_forces_off):
+    with them the difference carried their round-off, eps |f_elastic| / h (the Helios' axial
+    stiffness 1e10 N: the VLM phugoid of its half and full models 6.3e-6 apart at h_q = 1e-6);
+    without them only the loads and the inertia's velocity terms remain, and what the steady
+    minus off difference leaves is the aerodynamics (gravity and the other loads cancel to their
+    own round-off)."""
     sd = coupling.model.mbs.systemData
     q0 = np.array(state.q, dtype=float)
     v0 = np.zeros_like(q0)
@@ -441,19 +442,20 @@ def steady_load_derivatives(coupling, free, state, h_q=1e-6, h_v=1e-4):
     n = directions.shape[1]
     K, D = np.zeros((n, n)), np.zeros((n, n))
     try:
-        for k in range(n):
-            for step, (out, use_q) in ((h_q, (K, True)), (h_v, (D, False))):
-                e = step * directions[:, k]
-                diff = 0.0
-                for m, sign in (("steady", 1.0), ("off", -1.0)):
-                    with coupling.aero_mode(m):
-                        if use_q:
-                            d = nonlinear_rhs(coupling, q0 + e, v0) - nonlinear_rhs(coupling, q0 - e, v0)
-                        else:
-                            d = nonlinear_rhs(coupling, q0, v0 + e) - nonlinear_rhs(coupling, q0, v0 - e)
-                    diff = diff + sign * d
-                # generalised forces on the coordinates (T^T f with joints)
-                out[:, k] = -(directions.T @ diff) / (2 * step)
+        with coupling.model.elastic_forces_off():
+            for k in range(n):
+                for step, (out, use_q) in ((h_q, (K, True)), (h_v, (D, False))):
+                    e = step * directions[:, k]
+                    diff = 0.0
+                    for m, sign in (("steady", 1.0), ("off", -1.0)):
+                        with coupling.aero_mode(m):
+                            if use_q:
+                                d = nonlinear_rhs(coupling, q0 + e, v0) - nonlinear_rhs(coupling, q0 - e, v0)
+                            else:
+                                d = nonlinear_rhs(coupling, q0, v0 + e) - nonlinear_rhs(coupling, q0, v0 - e)
+                        diff = diff + sign * d
+                    # generalised forces on the coordinates (T^T f with joints)
+                    out[:, k] = -(directions.T @ diff) / (2 * step)
     finally:
         sd.SetODE2Coordinates(q0, CFG.Current)
         sd.SetODE2Coordinates_t(v0, CFG.Current)
@@ -462,12 +464,14 @@ def steady_load_derivatives(coupling, free, state, h_q=1e-6, h_v=1e-4):
 
 def steady_load_vector(coupling, state):
     """(n_ode2,) the steady aerodynamic generalised forces at `state` (at rest): the ODE2
-    right-hand side with the aerodynamics steady minus off."""
+    right-hand side with the aerodynamics steady minus off (the elastic forces off, as in
+    steady_load_derivatives)."""
     v0 = np.zeros_like(np.asarray(state.q, dtype=float))
     parts = []
-    for mode in ("steady", "off"):
-        with coupling.aero_mode(mode):
-            parts.append(nonlinear_rhs(coupling, state.q, v0))
+    with coupling.model.elastic_forces_off():
+        for mode in ("steady", "off"):
+            with coupling.aero_mode(mode):
+                parts.append(nonlinear_rhs(coupling, state.q, v0))
     coupling.model.mbs.systemData.SetODE2Coordinates_t(v0, CFG.Current)
     return parts[0] - parts[1]
 

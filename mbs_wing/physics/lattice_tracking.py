@@ -144,8 +144,11 @@ class LatticeTracker:
             model = self.operator.unsteady_model(_UnitFlow(e_v))
             first = {"model": model, "direction": e_v, "basis": None}
             if self.reduction is not None:
-                full = model.state_space("normalwash", "section")
-                first["basis"] = cached_balanced_basis(full.A, full.B, full.C, model.state_matrix_structure())
+                basis_of = getattr(self.operator, "reduction_basis", None)
+                first["basis"] = None if basis_of is None else basis_of(_UnitFlow(e_v))
+                if first["basis"] is None:
+                    full = model.state_space("normalwash", "section")
+                    first["basis"] = cached_balanced_basis(full.A, full.B, full.C, model.state_matrix_structure())
             self._first = first
         return self._first
 

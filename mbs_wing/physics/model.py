@@ -593,6 +593,37 @@ class BeamModel:
                 sd.SetODE2Coordinates(q, config)
                 sd.SetODE2Coordinates_t(v, config)
 
+    @contextmanager
+    def elastic_forces_off(self):
+        """Context in which the beams' and section connectors' stiffness and damping are zero:
+        the ODE2 right-hand side then holds only the loads (gravity, aerodynamics, point forces)
+        and the velocity terms of the inertia. A difference of right-hand sides that should
+        isolate a load (e.g. aerodynamics steady minus off) is then free of the round-off of the
+        elastic forces, eps |f_elastic| (1e10 N axial stiffness: 1e4 N per 1e-6 m step). Masses,
+        constraints and the state are untouched; the sections are restored on exit. Needs no
+        re-assembly (Exudyn reads the section data at each evaluation)."""
+        mbs = self.mbs
+        beams = [e for h in self.members.values() for e in h.elements]
+        sections = [mbs.GetObjectParameter(e, "sectionData") for e in beams]
+        connectors = [(c, mbs.GetObjectParameter(c, "stiffness"), mbs.GetObjectParameter(c, "damping"))
+                      for c in self.section_connectors]
+        try:
+            for e, bs in zip(beams, sections):
+                inert = exu.BeamSection()
+                inert.massPerLength = bs.massPerLength
+                inert.inertia = np.asarray(bs.inertia).tolist()
+                mbs.SetObjectParameter(e, "sectionData", inert)
+            for c, _, _ in connectors:
+                mbs.SetObjectParameter(c, "stiffness", np.zeros((6, 6)).tolist())
+                mbs.SetObjectParameter(c, "damping", np.zeros((6, 6)).tolist())
+            yield self
+        finally:
+            for e, bs in zip(beams, sections):
+                mbs.SetObjectParameter(e, "sectionData", bs)
+            for c, K, D in connectors:
+                mbs.SetObjectParameter(c, "stiffness", np.asarray(K).tolist())
+                mbs.SetObjectParameter(c, "damping", np.asarray(D).tolist())
+
     def connector_system(self):
         """linear.ConnectorSystem of the model's section connectors (built once)."""
         if getattr(self, "_connector_system", None) is None:

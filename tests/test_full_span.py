@@ -322,12 +322,21 @@ def helios_vlm():
     """The VLM Helios, half and full span, trimmed to 1e-9 of the weight, the linear lattice
     rebuilt on every shape change (geometry_tolerance 1e-7 chords: at the default 0.01 each model's
     lattice belongs to the last shape it was rebuilt on, which differs between them: trims 1.2e-7
-    apart) and its wake states reduced to reduction_tolerance 1e-6 (about 2 min)."""
+    apart) and its wake states kept (reduction_tolerance 0; about 2 min).
+
+    The wake reduction is a convergence setting, and the half / full identity is one of the
+    models: reduced, each model's short period carries its own reduction's error, which is larger
+    than their gap (the half model's short period moves by 1.2e-4 / 1.3e-5 at reduction_tolerance
+    1e-6 / 1e-8). The full lattice's reduction keeps its symmetric part apart
+    (aero.model_reduction.reduce_mirror_symmetric, the half lattice's order and Hankel singular
+    values): the two short periods are then 4.8e-6 / 1.6e-5 apart at 1e-6 / 1e-8 (1.9e-5 at 1e-6
+    reducing the full lattice at once), the difference of two Gramian computations at that
+    sensitivity; the phugoid does not see the reduction (4.0e-7 at 1e-6 and without)."""
     path = CASES / "flying_wing.toml"
     raw = tomllib.loads(path.read_text())
     raw["flight"]["trim"]["tolerance"] = TIGHT_TRIM
     raw["aero"]["vlm"]["geometry_tolerance"] = 1e-7
-    raw["aero"]["vlm"]["reduction_tolerance"] = 1e-6
+    raw["aero"]["vlm"]["reduction_tolerance"] = 0.0
     case = validate_case(raw, name="flying_wing", path=path)
     full = case.for_analysis({"full_span": True})
     condition = case.flight_spec().conditions[0]
@@ -341,12 +350,12 @@ def test_helios_vlm_full_span_trim_equals_the_half_model(helios_vlm):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the VLM phugoid of the half and full models differs by 6.3e-6: the "
-                   "central differences of the nonlinear steady lattice's loads (round-off of the structure's forces "
-                   "in the RHS over the step 1e-6: 2.2e-6 at 1e-5, 1.5e-6 at 1e-4); the short period by 2.4e-5 "
-                   "at reduction_tolerance 1e-6 (4e-9 without reduction: the full lattice's balanced reduction keeps "
-                   "another basis than the half lattice's with its image)")
 def test_helios_vlm_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios_vlm):
+    """Acceptance 1e-6. Measured: phugoid 4.0e-7, short period 1.9e-10. The nonlinear steady
+    lattice's load derivatives are central differences of the aerodynamic loads alone (the
+    elastic forces off: with them in the difference their round-off put the phugoids 6.3e-6
+    apart; steady_load_derivatives) at a step of 1e-5 (the lattice solve's own round-off over a
+    step of 1e-6: 4.7e-6)."""
     half, full = helios_vlm
     for key in ("phugoid", "short_period"):
         assert abs(complex(*full[key]) / complex(*half[key]) - 1) < 1e-6
@@ -354,9 +363,9 @@ def test_helios_vlm_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(he
 
 @pytest.mark.slow
 def test_helios_vlm_full_span_longitudinal_modes_regression(helios_vlm):
-    # measured 6.3e-6 (phugoid), 2.4e-5 (short period, the wake reduction); tolerance 2e-5 / 1e-4
+    # measured 4.0e-7 (phugoid), 1.9e-10 (short period); tolerance 1e-6 / 1e-9
     half, full = helios_vlm
-    for key, tol in (("phugoid", 2e-5), ("short_period", 1e-4)):
+    for key, tol in (("phugoid", 1e-6), ("short_period", 1e-9)):
         assert abs(complex(*full[key]) / complex(*half[key]) - 1) < tol
     assert {"roll", "spiral", "dutch_roll"} <= full["modes"].keys()
 

@@ -240,3 +240,56 @@ def test_structured_cache_key_follows_the_scale_of_the_whole_state_matrix():
     dense = reduce_operator(ss.A, ss.B, ss.C, 1e-4)
     parts = reduce_operator(ss.A, ss.B, ss.C, 1e-4, basis=dense.basis, structure=a)
     assert np.abs(parts.A_b - dense.A_b).max() <= 1e-10 * np.abs(dense.A_b).max()
+
+
+def _straight_wing_half_and_full(n=9):
+    """A swept flat wing of constant chord as a half lattice with its image and as the full
+    lattice mirrored (built independently, no images)."""
+    y = np.linspace(0.0, 10.0, n)
+    r = np.c_[0.1 * y, y, 0.0 * y]
+    e_chord, e_normal = np.tile([1.0, 0.0, 0.0], (n, 1)), np.tile([0.0, 0.0, 1.0], (n, 1))
+    chord, ref = np.full(n, 1.2), np.full(n, 0.25)
+
+    def both(a, mirror=(1.0, -1.0, 1.0)):
+        a = np.asarray(a, float)
+        return np.concatenate([(a * np.asarray(mirror) if a.ndim == 2 else a)[::-1][:-1], a])
+    half = SectionFrames(r, e_chord, e_normal, chord, ref)
+    full = SectionFrames(both(r), both(e_chord), both(e_normal), both(chord), both(ref))
+    return half, full
+
+
+def test_mirror_symmetric_lattice_reduces_its_symmetric_part_as_the_half_lattice_with_its_image():
+    """A full-span lattice is reduced in its symmetric and antisymmetric wake states apart
+    (reduce_mirror_symmetric): its response to symmetric kinematics then carries the reduction
+    error of the half lattice with its image, reduced to the same tolerance, a different model
+    (half the states, images in the influences). Independent reference: both unreduced models,
+    which agree to 1e-12 under symmetric inputs. Measured: the two reduction errors (relative to
+    the response) agree to 3e-9 at tolerances 1e-3 to 1e-6, while the errors themselves are
+    2e-6 to 1e-5 at 1e-3; reducing the full lattice at once their difference was 1e-6 to 9e-6
+    at 1e-3 (its order follows the sum of both parts' discarded values). Tolerance 2e-8."""
+    half, full = _straight_wing_half_and_full()
+
+    class Flow:
+        speed, density, velocity_G = 10.0, 1.2, np.array([10.0, 0.0, 0.0])
+    S = half.chord.size - 1
+    u = np.random.default_rng(1).normal(size=2 * S)
+    u_full = np.concatenate([u[:S][::-1], u[:S], u[S:][::-1], u[S:]])
+
+    def right(g):
+        return np.concatenate([g[S:2 * S], g[3 * S:]])
+    half_0 = vlm_operator(half, 4, mirror_plane="xz")(Flow())
+    full_0 = vlm_operator(full, 4)(Flow())
+    for tol in (1e-3, 1e-5):
+        op_half = vlm_operator(half, 4, mirror_plane="xz", reduction_tolerance=tol)
+        op_full = vlm_operator(full, 4, reduction_tolerance=tol)
+        ss_half, ss_full = op_half(Flow()), op_full(Flow())
+        assert op_full.reduction["mirror_symmetric"] and not op_half.reduction["mirror_symmetric"]
+        assert op_half.reduction["states"] < op_full.reduction["states"] < 2 * op_half.reduction["states"]
+        assert op_full.reduction["relative_error_bound"] <= tol
+        for w in (0.3, 3.0):
+            g = half_0.frequency_response(1j * w) @ u
+            assert np.abs(right(full_0.frequency_response(1j * w) @ u_full) - g).max() < 1e-10 * np.abs(g).max()
+            err_half = ss_half.frequency_response(1j * w) @ u - g
+            err_full = right(ss_full.frequency_response(1j * w) @ u_full) - g
+            assert np.abs(err_half).max() > 1e-9 * np.abs(g).max()          # a reduction took place
+            assert np.abs(err_full - err_half).max() < 2e-8 * np.abs(g).max()

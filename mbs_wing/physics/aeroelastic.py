@@ -423,7 +423,7 @@ def steady_geometry_derivative(coupling, free, state, u0, h=1e-6):
                                    lambda: coupling.steady_gain_on(operator.geometry.sections(CFG.Current)) @ u0, h)
 
 
-def steady_load_derivatives(coupling, free, state, h_q=1e-6, h_v=1e-4):
+def steady_load_derivatives(coupling, free, state, h_q=1e-5, h_v=1e-4):
     """K_a = -d(f_aero)/dq and D_a = -d(f_aero)/dq_t (n_free x n_free, in the coordinates `free`:
     indices or directions, perturbation_directions) of the steady
     aerodynamic generalised forces at `state` (SystemState, at rest), by central differences of
@@ -431,10 +431,16 @@ def steady_load_derivatives(coupling, free, state, h_q=1e-6, h_v=1e-4):
 
     The right-hand sides are evaluated with the elastic forces off (BeamModel.elastic_forces_off):
     with them the difference carried their round-off, eps |f_elastic| / h (the Helios' axial
-    stiffness 1e10 N: the VLM phugoid of its half and full models 6.3e-6 apart at h_q = 1e-6);
-    without them only the loads and the inertia's velocity terms remain, and what the steady
-    minus off difference leaves is the aerodynamics (gravity and the other loads cancel to their
-    own round-off)."""
+    stiffness 1e10 N); without them only the loads and the inertia's velocity terms remain, and
+    the steady minus off difference leaves the aerodynamics (gravity and the other loads cancel
+    to their own round-off). What is left is the round-off of the loads themselves (a lattice
+    solve: about 5e-11 N on the Helios), over the step: the nonlinear steady VLM's K_a changes by
+    2.1e-7 / 2.1e-8 / 2.1e-9 of its largest entry from h_q = 1e-7 to 1e-6 to 1e-5 to 1e-4 (exactly
+    1/h: no truncation error seen), and the phugoid of the Helios' half and full models, 4.7e-6
+    apart at h_q = 1e-6, is 4.0e-7 apart at 1e-5 and 3.8e-7 at 1e-4 (the rest is not the step;
+    h_v = 1e-5 / 1e-4 / 1e-3: 1.5e-6 / 4.0e-7 / 3.7e-7). The strip theory's loads are smooth at
+    1e-5 (a linear thrust response of the flying wing, tests/test_flight_response.py: 2.61e-4 /
+    2.62e-4 / 1.68e-4 from its modal reference at h_q = 1e-6 / 1e-5 / 1e-4)."""
     sd = coupling.model.mbs.systemData
     q0 = np.array(state.q, dtype=float)
     v0 = np.zeros_like(q0)

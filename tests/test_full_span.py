@@ -331,7 +331,7 @@ def helios_vlm():
     (aero.model_reduction.reduce_mirror_symmetric, the half lattice's order and Hankel singular
     values): the two short periods are then 4.8e-6 / 1.6e-5 apart at 1e-6 / 1e-8 (1.9e-5 at 1e-6
     reducing the full lattice at once), the difference of two Gramian computations at that
-    sensitivity; the phugoid does not see the reduction (4.0e-7 at 1e-6 and without)."""
+    sensitivity; the phugoid does not see the reduction (4.0e-7 at 1e-6, 4.2e-7 without)."""
     path = CASES / "flying_wing.toml"
     raw = tomllib.loads(path.read_text())
     raw["flight"]["trim"]["tolerance"] = TIGHT_TRIM
@@ -351,7 +351,7 @@ def test_helios_vlm_full_span_trim_equals_the_half_model(helios_vlm):
 
 @pytest.mark.slow
 def test_helios_vlm_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(helios_vlm):
-    """Acceptance 1e-6. Measured: phugoid 4.0e-7, short period 1.9e-10. The nonlinear steady
+    """Acceptance 1e-6. Measured: phugoid 4.2e-7, short period 2.0e-10. The nonlinear steady
     lattice's load derivatives are central differences of the aerodynamic loads alone (the
     elastic forces off: with them in the difference their round-off put the phugoids 6.3e-6
     apart; steady_load_derivatives) at a step of 1e-5 (the lattice solve's own round-off over a
@@ -363,7 +363,7 @@ def test_helios_vlm_full_span_longitudinal_modes_equal_the_half_model_to_1e_6(he
 
 @pytest.mark.slow
 def test_helios_vlm_full_span_longitudinal_modes_regression(helios_vlm):
-    # measured 4.0e-7 (phugoid), 1.9e-10 (short period); tolerance 1e-6 / 1e-9
+    # measured 4.2e-7 (phugoid), 2.0e-10 (short period); tolerance 1e-6 / 1e-9
     half, full = helios_vlm
     for key, tol in (("phugoid", 1e-6), ("short_period", 1e-9)):
         assert abs(complex(*full[key]) / complex(*half[key]) - 1) < tol

@@ -61,7 +61,7 @@ def test_linear_thrust_response_matches_an_independent_modal_integration(case):
     decomposed with left/right generalized eigenvectors, the slow modes (|lambda| < 500 1/s,
     the neutral ones included) integrated by solve_ivp (RK45, rtol 1e-10) with the closed-form
     input, the fast ones quasi-statically; compared on the body node's vertical velocity (an
-    output of the analysis, through its output Jacobian). Measured: 2.0e-4 of the peak (the
+    output of the analysis, through its output Jacobian). Measured: 2.6e-4 of the peak (the
     trapezoidal rule's error at 20 ms); tolerance 5e-4."""
     ff, settings = _trimmed(case, "empty")
     thrust = InputSchedule("one_minus_cosine", 5.0, start=0.2, duration=2.0)

@@ -326,12 +326,13 @@ def helios_vlm():
 
     The wake reduction is a convergence setting, and the half / full identity is one of the
     models: reduced, each model's short period carries its own reduction's error, which is larger
-    than their gap (the half model's short period moves by 1.2e-4 / 1.3e-5 at reduction_tolerance
-    1e-6 / 1e-8). The full lattice's reduction keeps its symmetric part apart
+    than their gap (the half model's short period moves by 8.7e-3 / 1.2e-4 / 1.3e-5 at
+    reduction_tolerance 1e-4 / 1e-6 / 1e-8). The full lattice's reduction keeps its symmetric part apart
     (aero.model_reduction.reduce_mirror_symmetric, the half lattice's order and Hankel singular
-    values): the two short periods are then 4.8e-6 / 1.6e-5 apart at 1e-6 / 1e-8 (1.9e-5 at 1e-6
-    reducing the full lattice at once), the difference of two Gramian computations at that
-    sensitivity; the phugoid does not see the reduction (4.0e-7 at 1e-6, 4.2e-7 without)."""
+    values): the two short periods are then 2.6e-6 / 4.8e-6 / 1.6e-5 apart at 1e-4 / 1e-6 / 1e-8
+    (4.6e-3 / 1.9e-5 at 1e-4 / 1e-6 reducing the full lattice at once), the difference of two
+    Gramian computations at that sensitivity; the phugoid does not see the reduction (4.4e-7 /
+    4.0e-7 at 1e-4 / 1e-6, 4.2e-7 without)."""
     path = CASES / "flying_wing.toml"
     raw = tomllib.loads(path.read_text())
     raw["flight"]["trim"]["tolerance"] = TIGHT_TRIM

@@ -164,3 +164,41 @@ def test_tiny_tip_loads_converge_to_the_linear_cantilever(elements, load):
     EI, GA, L = 50.0, 1000 * 1250.0, 1.0
     assert model.tip_displacement("beam")[2] == pytest.approx(load * L ** 3 / (3 * EI) + load * L / GA,
                                                               rel=0.5 / elements ** 2)
+
+
+def test_elastic_forces_off_leaves_only_the_loads_in_the_right_hand_side():
+    """BeamModel.elastic_forces_off (the steady-load derivatives difference right-hand sides in
+    it): a coupled (connector) section wing under its dead tip load and gravity. Inside, the ODE2
+    right-hand side at a deformed state equals the one at the reference state in the translation
+    rows (a dead force and gravity do not depend on the shape), where outside the elastic forces
+    make it 1e3 times larger; on exit it is restored bit for bit. Measured 0 (tolerance 1e-13 of
+    the loads) / 0."""
+    import tomllib
+    from mbs_wing.physics.aeroelastic import nonlinear_rhs
+    from mbs_wing.pipeline import validate_case
+    from test_full_span import HALF_WING
+
+    raw = tomllib.loads(HALF_WING)
+    raw["root"] = {"type": "clamped", "member": "wing", "s": 0.0}
+    raw["environment"] = {"gravity_G": [0.0, 0.0, -9.81]}
+    case = validate_case(raw, name="test")
+    model = build_model(case.model_spec(static_loads={"tip": 1.0}))      # a dead force_G
+    assert model.section_connectors
+
+    class Coupling:   # nonlinear_rhs needs only .model
+        pass
+    c = Coupling()
+    c.model = model
+    free = np.setdiff1d(np.arange(model.n_ode2), model.fixed_coordinates)
+    q = np.zeros(model.n_ode2)
+    q[free] = 1e-3 * np.random.default_rng(0).normal(size=free.size)
+    zero = np.zeros_like(q)
+    translations = np.concatenate([model.node_coordinate_indices(n)[:3] for n in model.members["wing"].nodes])
+    translations = np.intersect1d(translations, free)
+    before = nonlinear_rhs(c, q, zero)
+    with model.elastic_forces_off():
+        loads_deformed, loads_reference = nonlinear_rhs(c, q, zero), nonlinear_rhs(c, zero, zero)
+    scale = np.abs(loads_reference).max()
+    assert np.abs(loads_deformed[translations] - loads_reference[translations]).max() <= 1e-13 * scale
+    assert np.abs(before - loads_deformed).max() > 1e3 * np.abs(loads_deformed).max()
+    assert np.array_equal(nonlinear_rhs(c, q, zero), before)

@@ -423,17 +423,24 @@ def steady_geometry_derivative(coupling, free, state, u0, h=1e-6):
                                    lambda: coupling.steady_gain_on(operator.geometry.sections(CFG.Current)) @ u0, h)
 
 
-def steady_load_derivatives(coupling, free, state, h_q=1e-6, h_v=1e-4):
+def steady_load_derivatives(coupling, free, state, h_q=1e-5, h_v=1e-4):
     """K_a = -d(f_aero)/dq and D_a = -d(f_aero)/dq_t (n_free x n_free, in the coordinates `free`:
     indices or directions, perturbation_directions) of the steady
     aerodynamic generalised forces at `state` (SystemState, at rest), by central differences of
     Exudyn's RHS with the aerodynamics in its steady mode minus the same with it off.
 
-    The difference carries the round-off of the structure's forces in the RHS (eps |f_struct| / h):
-    at h_q = 1e-5 it is smaller (the VLM Helios' phugoid of the half and full models 2.2e-6 apart
-    against 6.3e-6), but a step that large moved a linear thrust response of the small flying wing
-    (tests/test_flight_response.py) by 8e-4 of its peak (strip loads that are not smooth at that
-    scale); 1e-6 stays."""
+    The right-hand sides are evaluated with the elastic forces off (BeamModel.elastic_forces_off):
+    with them the difference carried their round-off, eps |f_elastic| / h (the Helios' axial
+    stiffness 1e10 N); without them only the loads and the inertia's velocity terms remain, and
+    the steady minus off difference leaves the aerodynamics (gravity and the other loads cancel
+    to their own round-off). What is left is the round-off of the loads themselves (a lattice
+    solve: about 5e-11 N on the Helios), over the step: the nonlinear steady VLM's K_a changes by
+    2.1e-7 / 2.1e-8 / 2.1e-9 of its largest entry from h_q = 1e-7 to 1e-6 to 1e-5 to 1e-4 (exactly
+    1/h: no truncation error seen), and the phugoid of the Helios' half and full models, 4.7e-6
+    apart at h_q = 1e-6, is 4.0e-7 apart at 1e-5 and 3.8e-7 at 1e-4 (the rest is not the step;
+    h_v = 1e-5 / 1e-4 / 1e-3: 1.5e-6 / 4.0e-7 / 3.7e-7). The strip theory's loads are smooth at
+    1e-5 (a linear thrust response of the flying wing, tests/test_flight_response.py: 2.61e-4 /
+    2.62e-4 / 1.68e-4 from its modal reference at h_q = 1e-6 / 1e-5 / 1e-4)."""
     sd = coupling.model.mbs.systemData
     q0 = np.array(state.q, dtype=float)
     v0 = np.zeros_like(q0)
@@ -441,19 +448,20 @@ def steady_load_derivatives(coupling, free, state, h_q=1e-6, h_v=1e-4):
     n = directions.shape[1]
     K, D = np.zeros((n, n)), np.zeros((n, n))
     try:
-        for k in range(n):
-            for step, (out, use_q) in ((h_q, (K, True)), (h_v, (D, False))):
-                e = step * directions[:, k]
-                diff = 0.0
-                for m, sign in (("steady", 1.0), ("off", -1.0)):
-                    with coupling.aero_mode(m):
-                        if use_q:
-                            d = nonlinear_rhs(coupling, q0 + e, v0) - nonlinear_rhs(coupling, q0 - e, v0)
-                        else:
-                            d = nonlinear_rhs(coupling, q0, v0 + e) - nonlinear_rhs(coupling, q0, v0 - e)
-                    diff = diff + sign * d
-                # generalised forces on the coordinates (T^T f with joints)
-                out[:, k] = -(directions.T @ diff) / (2 * step)
+        with coupling.model.elastic_forces_off():
+            for k in range(n):
+                for step, (out, use_q) in ((h_q, (K, True)), (h_v, (D, False))):
+                    e = step * directions[:, k]
+                    diff = 0.0
+                    for m, sign in (("steady", 1.0), ("off", -1.0)):
+                        with coupling.aero_mode(m):
+                            if use_q:
+                                d = nonlinear_rhs(coupling, q0 + e, v0) - nonlinear_rhs(coupling, q0 - e, v0)
+                            else:
+                                d = nonlinear_rhs(coupling, q0, v0 + e) - nonlinear_rhs(coupling, q0, v0 - e)
+                        diff = diff + sign * d
+                    # generalised forces on the coordinates (T^T f with joints)
+                    out[:, k] = -(directions.T @ diff) / (2 * step)
     finally:
         sd.SetODE2Coordinates(q0, CFG.Current)
         sd.SetODE2Coordinates_t(v0, CFG.Current)
@@ -462,12 +470,14 @@ def steady_load_derivatives(coupling, free, state, h_q=1e-6, h_v=1e-4):
 
 def steady_load_vector(coupling, state):
     """(n_ode2,) the steady aerodynamic generalised forces at `state` (at rest): the ODE2
-    right-hand side with the aerodynamics steady minus off."""
+    right-hand side with the aerodynamics steady minus off (the elastic forces off, as in
+    steady_load_derivatives)."""
     v0 = np.zeros_like(np.asarray(state.q, dtype=float))
     parts = []
-    for mode in ("steady", "off"):
-        with coupling.aero_mode(mode):
-            parts.append(nonlinear_rhs(coupling, state.q, v0))
+    with coupling.model.elastic_forces_off():
+        for mode in ("steady", "off"):
+            with coupling.aero_mode(mode):
+                parts.append(nonlinear_rhs(coupling, state.q, v0))
     coupling.model.mbs.systemData.SetODE2Coordinates_t(v0, CFG.Current)
     return parts[0] - parts[1]
 

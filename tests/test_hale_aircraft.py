@@ -508,7 +508,14 @@ RIGID_SPIRAL_CAUSE = ("the spiral root is the small difference L_v N_r - L_r N_v
                       "-0.0035 rad/s at x 1e4. The +0.66 % once measured here came from steady-load derivatives "
                       "that carried the structure's force round-off (2.2e-5 of their largest entry at x 1e4): at a "
                       "step of 1e-5 instead of 1e-6 the same derivatives gave -31 %; with the loads differenced "
-                      "alone the spiral does not move with the step (-0.01463 at 1e-6 and 1e-5)")
+                      "alone the spiral does not move with the step (-0.01463 at 1e-6 and 1e-5). Most of it is the "
+                      "heading mode: a rotation about the vertical with the air velocity turned with it should leave "
+                      "every force unchanged, and the linearised yawing moment of that motion is -1.7 N m/rad, 7.5e-4 of "
+                      "its position and velocity parts (-2282.7 and +2281.0 N m/rad at x 1e4); removing that residual "
+                      "from the rigid-body yaw and roll columns moves the frozen-shape spiral from -0.0146 to -0.0181 "
+                      "and the heading root from -0.0035 to zero (benchmarks/peers/hale_heading_residual.py; the "
+                      "flexible aircraft's residual is 7e-5 of its parts, its heading root 9e-6 rad/s); the -6 % left is "
+                      "also the spiral at x 1e3, where the heading residual is ten times smaller")
 
 
 @pytest.mark.slow

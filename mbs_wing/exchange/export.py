@@ -238,10 +238,9 @@ def _model_kind(settings, name, model_kind, prefer=None):
 
 def _flight_exchange(case, name, settings, head, elements, n_modes, model_kind, condition):
     """Trim at one condition, the free-free linearisation about it (trim supports released:
-    the rigid-body modes are in M, K), the coupled free-flight system and its flight modes."""
+    the rigid-body modes are in M, K), the coupled free-flight system and its flight modes, at the
+    analysis' mesh (its `elements`, or --elements)."""
     from ..analyses.flight_modes import selected_conditions
-    if elements is not None:
-        raise InputError("--elements", "flight_modes exports use the case's mesh (refine [members] instead)")
     kind = _model_kind(settings, name, model_kind, prefer="strip")
     flight = case.flight_spec()
     conditions = selected_conditions(case, name, settings)
@@ -249,7 +248,7 @@ def _flight_exchange(case, name, settings, head, elements, n_modes, model_kind, 
         cond = conditions[0]
     else:
         cond = flight.condition(condition, "--condition")
-    ff = case.free_flight(cond, kind=kind)
+    ff = case.free_flight(cond, kind=kind, elements=elements or settings.get("elements"))   # the analysis' mesh
     trim = ff.trim(flight.trim)
     system = ff.linearise(trim.state)
     modes, phugoid, short = ff.flight_modes(system, reference_length=ff.coupling.reference_length,

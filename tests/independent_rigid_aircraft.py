@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from aero.lattice import build_lattice_from_sections
-from aero.vlm_steady import SteadyVLM
+from aero.vlm_steady import SteadyVLM, mean_onset
 
 
 @dataclass
@@ -197,7 +197,11 @@ class VLMRigidAircraft:
     """A rigid aircraft made of one aero lattice (all its surfaces): loads in stability axes about
     the centre of mass r_cm_G for perturbations of the flight state. rho (kg/m^3), u0 (m/s),
     alpha0 (rad, angle of attack of the body axes), deflections {control: rad} (normals rotated,
-    as SteadyVLM applies them), wake_length (m; default SteadyVLM's, 1000 mean chords)."""
+    as SteadyVLM applies them), wake_length (m; default SteadyVLM's, 1000 mean chords), wake: the
+    straight wake's direction, 'trim' (frozen along the trim velocity: the body-fixed wake of
+    a classical stability-derivative lattice) or 'mean_relative_wind' (along the mean onset at
+    the collocation points of each perturbed flight state, sideslip and rates included: the
+    wake of mbs_wing's nonlinear steady lattice in free flight)."""
     lattice: object
     r_cm_G: np.ndarray
     u0: float
@@ -205,8 +209,11 @@ class VLMRigidAircraft:
     rho: float
     deflections: dict = field(default_factory=dict)
     wake_length: float = None
+    wake: str = "trim"
 
     def __post_init__(self):
+        if self.wake not in ("trim", "mean_relative_wind"):
+            raise ValueError(f"wake: 'trim' or 'mean_relative_wind', got {self.wake!r}")
         self.r_cm_G = np.asarray(self.r_cm_G, float)
         self.R_GS = R_GB @ R_BS(self.alpha0)
         v_G = self.R_GS @ np.array([self.u0, 0.0, 0.0])
@@ -222,7 +229,12 @@ class VLMRigidAircraft:
         def onset(points_G):
             return -(v_G[None, :] + np.cross(w_G[None, :], points_G - r_cm[None, :]))
 
-        res = self.vlm.solve(onset(self.lattice.colloc_G), self.rho, moment_point_G=r_cm, v_ref_G=-v_G)
+        v_onset = onset(self.lattice.colloc_G)
+        vlm = self.vlm
+        if self.wake == "mean_relative_wind":
+            vlm = SteadyVLM(self.lattice, mean_onset(self.lattice, v_onset), wake_length=self.wake_length,
+                            deflections=self.deflections)
+        res = vlm.solve(v_onset, self.rho, moment_point_G=r_cm, v_ref_G=-v_G)
         return self.R_GS.T @ res.total_force_G, self.R_GS.T @ res.total_moment_G
 
     def derivatives(self, rel_step=1e-4, length=None):
@@ -363,15 +375,17 @@ def lattice_from_model(model, elevator_rad=0.0, n_chordwise=None, tip_inset=0.0)
     return build_lattice_from_sections(rs, ecs, ens, cs_, rfs, Ms, name=names, tip_inset=tip_inset)
 
 
-def trim_model(model, u0, rho, g=9.81, wake_length=None, tol=1e-10):
+def trim_model(model, u0, rho, g=9.81, wake_length=None, tol=1e-10, wake="trim"):
     """Level-flight trim of the rigid model: angle of attack and all-moving elevator for
     lift = weight and zero pitching moment about the centre of mass (thrust through the centre
-    of mass, drag not balanced). Returns (alpha0, elevator, VLMRigidAircraft, mass, r_cm, J)."""
+    of mass, drag not balanced); wake: VLMRigidAircraft's. Returns (alpha0, elevator,
+    VLMRigidAircraft, mass, r_cm, J)."""
     mass, r_cm, J = rigid_mass_properties(model)
     x = np.array([0.05, 0.0])
 
     def residual(x):
-        ac = VLMRigidAircraft(lattice_from_model(model, x[1]), r_cm, u0, x[0], rho, wake_length=wake_length)
+        ac = VLMRigidAircraft(lattice_from_model(model, x[1]), r_cm, u0, x[0], rho, wake_length=wake_length,
+                              wake=wake)
         F, M = ac.loads_S(np.zeros(6))
         return np.array([(F[2] + mass * g) / (mass * g), M[1] / (mass * g)]), ac
 

@@ -482,11 +482,18 @@ def _classical(name):
     return complex(m["real"], m["imag"])
 
 
+# The classical model (RIGID_MODEL) has the aerodynamics of this project's steady lattice in free
+# flight: the straight 5 m wake along the mean relative wind of each perturbed state (sideslip and
+# rates included). With the wake frozen along the trim velocity instead (the classical body-fixed
+# wake, results/hale_aircraft_rigid_model.json 'wake_5m_along_trim_velocity') the same lattice's
+# spiral is -0.0193 rad/s, 6.6 % faster: the spiral is the small difference L_v N_r - L_r N_v.
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("mode, measured", [("phugoid", (0.0021, -0.0059)), ("dutch_roll", (-0.0011, -0.0002))])
+@pytest.mark.parametrize("mode, measured", [("phugoid", (-0.0016, 0.0006)), ("dutch_roll", (0.0008, 0.0005))])
 def test_hale_rigid_limit_matches_the_classical_rigid_model(rigid_quasi_steady, mode, measured):
     """Rigid limit (stiffness x 1e4, quasi-steady): phugoid and Dutch roll against the classical
-    model of the same lattice (-0.0571 +- 0.2227i, -1.161 +- 0.796i): acceptance 1 % in frequency
+    model of the same lattice (-0.05706 +- 0.2238i, -1.1589 +- 0.7946i): acceptance 1 % in frequency
     and damping ratio; measured (frequency, damping) in the parameters."""
     for got, expected in zip(_relative(_root(rigid_quasi_steady, mode), _classical(mode)), measured):
         assert abs(got) <= 0.01
@@ -496,39 +503,38 @@ def test_hale_rigid_limit_matches_the_classical_rigid_model(rigid_quasi_steady, 
 @pytest.mark.slow
 def test_hale_rigid_limit_roll_matches_the_classical_rigid_model(rigid_quasi_steady):
     """Rigid-limit roll subsidence (the project's own labels; beyond the 20 rad/s of SHARPy's
-    script) against the classical -39.44 rad/s: acceptance 1 %; measured -0.02 %."""
+    script) against the classical -39.429 rad/s: acceptance 1 %; measured +0.001 %."""
     roll = complex(*rigid_quasi_steady["project_labels"]["roll"])
-    assert abs(roll) / abs(_classical("roll")) - 1 == pytest.approx(-0.0002, abs=0.002)
-
-
-RIGID_SPIRAL_CAUSE = ("the spiral root is the small difference L_v N_r - L_r N_v (4.0e6 - 3.3e6, SI): 1 % in a yaw "
-                      "derivative moves it by about 5 %, and the stiffened structure's linearisation carries an error "
-                      "that grows with the stiffness factor: -0.0204 / -0.0181 / -0.0146 rad/s at x 1e2 / 1e3 / 1e4 "
-                      "(quasi-steady) against the classical -0.0193, the heading root (zero analytically) at "
-                      "-0.0035 rad/s at x 1e4. The +0.66 % once measured here came from steady-load derivatives "
-                      "that carried the structure's force round-off (2.2e-5 of their largest entry at x 1e4): at a "
-                      "step of 1e-5 instead of 1e-6 the same derivatives gave -31 %; with the loads differenced "
-                      "alone the spiral does not move with the step (-0.01463 at 1e-6 and 1e-5). Most of it is the "
-                      "heading mode: a rotation about the vertical with the air velocity turned with it should leave "
-                      "every force unchanged, and the linearised yawing moment of that motion is -1.7 N m/rad, 7.5e-4 of "
-                      "its position and velocity parts (-2282.7 and +2281.0 N m/rad at x 1e4); removing that residual "
-                      "from the rigid-body yaw and roll columns moves the frozen-shape spiral from -0.0146 to -0.0181 "
-                      "and the heading root from -0.0035 to zero (benchmarks/peers/hale_heading_residual.py; the "
-                      "flexible aircraft's residual is 7e-5 of its parts, its heading root 9e-6 rad/s); the -6 % left is "
-                      "also the spiral at x 1e3, where the heading residual is ten times smaller")
+    assert abs(roll) / abs(_classical("roll")) - 1 == pytest.approx(0.0, abs=0.002)
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=RIGID_SPIRAL_CAUSE)
+def test_hale_rigid_limit_short_period_matches_the_classical_rigid_model(rigid_quasi_steady):
+    """The rigid limit's short period is overdamped: two real pitch-plunge roots, against the
+    classical -14.380 and -24.876 rad/s: acceptance 1 %; measured +0.19 % and +0.01 %."""
+    ours = sorted(rigid_quasi_steady["short_period_real_pair"], key=abs)
+    theirs = sorted([_classical("short_period_1").real, _classical("short_period_2").real], key=abs)
+    for got, expected in zip(ours, theirs):
+        assert got / expected - 1 == pytest.approx(0.0, abs=0.002)
+
+
+@pytest.mark.slow
 def test_hale_rigid_limit_spiral_matches_the_classical_rigid_model(rigid_quasi_steady):
-    """Rigid-limit spiral against the classical model's -0.0193 rad/s: acceptance 1 %."""
-    assert abs(abs(_root(rigid_quasi_steady, "spiral")) / abs(_classical("spiral")) - 1) <= 0.01
+    """Rigid-limit spiral against the classical model's -0.01808 rad/s: acceptance 1 %; measured
+    +0.05 %. Its position columns on the rigid-body motions come from exact rigid motions of the
+    stiff structure (linear.rigid_body_tangent): with the products of Exudyn's tangent the heading
+    was not neutral (-1.7 N m/rad of yawing moment per radian) and this spiral -0.0146 rad/s."""
+    assert abs(_root(rigid_quasi_steady, "spiral")) / abs(_classical("spiral")) - 1 == pytest.approx(0.0, abs=0.003)
 
 
 @pytest.mark.slow
-def test_hale_rigid_limit_spiral_regression(rigid_quasi_steady):
-    """Today's rigid-limit spiral, -0.01463 rad/s, -24 % off the classical model (RIGID_SPIRAL_CAUSE)."""
-    assert abs(_root(rigid_quasi_steady, "spiral")) / abs(_classical("spiral")) - 1 == pytest.approx(-0.240, abs=0.02)
+def test_hale_rigid_limit_heading_is_neutral(rigid_quasi_steady):
+    """A rotation about the vertical with the relative wind turned with it changes no force: the
+    heading root is zero analytically. Measured among the project's frozen-shape roots: no root
+    between 1e-3 and 1e-2 rad/s (the heading was at -0.0035 rad/s before the exact rigid-body
+    columns)."""
+    slow = [complex(*z) for z in rigid_quasi_steady["frozen_shape_roots_quasi_steady"] if abs(complex(*z)) < 1e-2]
+    assert not slow
 
 
 # SHARPy 2.4's nonlinear DynamicCoupled from its StaticTrim through a lateral 1-cos gust (0.2 m/s,

@@ -51,7 +51,8 @@ def heading_residual(name):
     n = system.n_q
     R = ff.rigid_body_modes(system)
     M = system.E[n:2 * n, n:2 * n]
-    Fq = R.T @ system.A[n:2 * n, :n] @ R
+    columns = ff.rigid_position_columns(system)
+    Fq = R.T @ (system.A[n:2 * n, :n] @ R if columns is None else columns[n:2 * n])
     Fv = R.T @ system.A[n:2 * n, n:2 * n] @ R
     V = np.asarray(ff.coupling.flow.velocity_G, dtype=float)
     up_G = np.array([-V[2], 0.0, V[0]]) / np.linalg.norm(V)   # level flight: normal to the air velocity

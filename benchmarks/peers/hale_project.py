@@ -157,6 +157,11 @@ def frozen_shape_roots(ff, system):
     R = ff.rigid_body_modes(system)
     s = system.structure
     M, K, D = (R.T @ X @ R for X in (s.M, s.K + system.K_steady, s.D + system.D_steady))
+    n = system.n_q
+    columns = ff.rigid_position_columns(system.quasi_steady())
+    if columns is not None:        # the exact rigid-body columns (FreeFlight._eigen)
+        K = -R.T @ columns[n:2 * n]
+    K[:, [0, 1, 3]] = 0.0          # the translations: no force depends on the position
     A = np.block([[np.zeros((6, 6)), np.eye(6)], [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
     lam = np.linalg.eigvals(A)
     lam = sorted(lam[(lam.imag >= -1e-12) & (np.abs(lam) > 1e-3)], key=abs)
@@ -195,7 +200,7 @@ def truncated_roots(ff, system, n_elastic, wake=True, cutoff_rad_s=20.0):
         T = np.hstack([R, structural_modes_at_trim(ff, sys_, R)[1][:, :n_elastic]])
     na = sys_.A.shape[0] - 2 * n
     W = sl.block_diag(T, T, np.eye(na))
-    A, E = W.T @ sys_.A @ W, W.T @ sys_.E @ W
+    A, E = sys_.in_coordinates(T, ff.rigid_motion_ids)
     A[:, [0, 1, 3]] = 0.0           # the translations: no force depends on the position (FreeFlight._eigen)
     lam, Z = sl.eig(A, E)
     finite = np.isfinite(lam)
@@ -350,6 +355,7 @@ def run_variant(name):
             "all_low_frequency_roots": [strip(m) for m in sorted(found, key=lambda m: m["wn_rad_s"])],
             "project_labels": {k: None if m is None else [m.eigenvalue.real, m.eigenvalue.imag] for k, m in own.items()},
             "short_period_coupled": ff.short_period_coupled,
+            "short_period_real_pair": ff.short_period_real_pair,
             "wall_time_s": {"trim": t_trim, "trim_and_linearisation": t_lin, "total": time.perf_counter() - t0}}
 
 

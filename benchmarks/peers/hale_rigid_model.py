@@ -8,7 +8,9 @@ Builds the rigid aircraft from the neutral model file benchmarks/peers/data/hale
 derivatives by finite differences, the small-perturbation equations of Etkin & Reid in stability
 axes), trims it in level flight at 10 m/s (angle of attack and all-moving elevator) and computes
 its five classical modes, with the wake as long as SHARPy's (20 panels of 0.25 m: 5 m) and with a
-long wake (1000 mean chords). Beside it: SHARPy's trim and modes with every stiffness x 1e4
+long wake (1000 mean chords), the wake along the mean relative wind of each perturbed state as
+mbs_wing's steady lattice has it, and with the 5 m wake frozen along the trim velocity (the
+classical body-fixed wake: the spiral -0.0193 rad/s instead of -0.0181). Beside it: SHARPy's trim and modes with every stiffness x 1e4
 (results/hale_aircraft_stiffness10000.json, from `hale_aircraft.py --stiffness-factor 1e4`).
 Writes <out>/hale_aircraft_rigid_model.json and prints both.
 
@@ -37,6 +39,10 @@ from independent_rigid_aircraft import (R_GB, RigidAircraft, flight_modes, later
                                         lateral_modes, stability_axes_inertia, trim_model)
 
 U0, RHO = 10.0, 1.225
+#: the straight wake's direction of mbs_wing's nonlinear steady lattice in free flight (the mean
+#: relative wind of each perturbed state): 'wake_5m' and 'wake_long' use it, the same aerodynamics
+#: as the project's; 'wake_5m_along_trim_velocity' has the classical body-fixed wake beside them
+MBS_WING_WAKE = "mean_relative_wind"
 
 
 def sharpy_euler_kinematics(A_lat, theta_body):
@@ -52,16 +58,16 @@ def sharpy_euler_kinematics(A_lat, theta_body):
     return A
 
 
-def rigid_model(model, wake_length, linear_gravity=9.81, sharpy_kinematics_theta=None):
+def rigid_model(model, wake_length, linear_gravity=9.81, sharpy_kinematics_theta=None, wake="trim"):
     t0 = time.perf_counter()
-    alpha0, elevator, ac, mass, r_cm, J_A = trim_model(model, U0, RHO, wake_length=wake_length)
+    alpha0, elevator, ac, mass, r_cm, J_A = trim_model(model, U0, RHO, wake_length=wake_length, wake=wake)
     lon, lat, F0, M0 = ac.derivatives()
     Ix, Iy, Iz, Izx = stability_axes_inertia(R_GB.T @ J_A @ R_GB, alpha0)
     air = RigidAircraft(mass=mass, Ix=Ix, Iy=Iy, Iz=Iz, Izx=Izx, u0=U0, g=linear_gravity)
     modes = flight_modes(air, lon, lat)
     if sharpy_kinematics_theta is not None:
         modes.update(lateral_modes(sharpy_euler_kinematics(lateral_matrix(air, lat), sharpy_kinematics_theta)))
-    out = {"wake_length_m": wake_length, "alpha_deg": float(np.degrees(alpha0)),
+    out = {"wake_length_m": wake_length, "wake": wake, "alpha_deg": float(np.degrees(alpha0)),
            "elevator_deg": float(np.degrees(elevator)), "induced_drag_N": float(-F0[0]),
            "mass_kg": mass, "centre_of_mass_A_m": r_cm.tolist(),
            "inertia_stability_axes_kgm2": {"Ix": Ix, "Iy": Iy, "Iz": Iz, "Izx": Izx},
@@ -115,7 +121,9 @@ def main():
         return main_deformed(model, Path(args.out))
     result = {"model": "SHARPy HALE aircraft as a rigid body (benchmarks/peers/data/hale_aircraft.json)",
               "u_inf_m_s": U0, "rho_kg_m3": RHO,
-              "independent": {"wake_5m": rigid_model(model, 5.0), "wake_long": rigid_model(model, None)}}
+              "independent": {"wake_5m": rigid_model(model, 5.0, wake=MBS_WING_WAKE),
+                              "wake_long": rigid_model(model, None, wake=MBS_WING_WAKE),
+                              "wake_5m_along_trim_velocity": rigid_model(model, 5.0)}}
     sharpy_path = Path(args.out) / "hale_aircraft_stiffness10000.json"
     if sharpy_path.exists():
         sh = json.loads(sharpy_path.read_text())

@@ -22,7 +22,7 @@ import numpy as np
 import scipy.linalg as sl
 import exudyn as exu
 
-from .linear import joint_geometric_stiffness, linearise_structure, LinearStructure, initialised_solver
+from .linear import joint_geometric_stiffness, linearise_structure, LinearStructure, initialised_solver, ode2_rhs
 from .static import solve_static, StaticSettings, StaticResult
 from .model import SystemState
 from .aero_geometry import LatticeFoldError, coordinate_derivative, perturbation_directions
@@ -54,6 +54,9 @@ class CoupledLinearSystem:
     D_steady: np.ndarray = None
     T_c: np.ndarray = None
     nonlinear_steady: bool = False     # linearised with a nonlinear steady model (K_steady, D_steady hold all its loads)
+    #: (2n + n_a, k) A's position columns on structure.rigid_motions, exact (the structure's from
+    #: its rigid_stiffness): A[:, :n] @ rigid_motions carries the round-off of a stiff tangent
+    rigid_position_columns: np.ndarray = None
 
     @property
     def n_q(self):
@@ -76,7 +79,29 @@ class CoupledLinearSystem:
         A[n:, n:] = -(s.D + self.D_steady)
         E[:n, :n] = np.eye(n)
         E[n:, n:] = s.M
-        return replace(self, A=A, E=E)
+        columns = None
+        if getattr(s, "rigid_motions", None) is not None:
+            columns = np.vstack([np.zeros_like(s.rigid_motions), -(s.rigid_stiffness + self.K_steady @ s.rigid_motions)])
+        return replace(self, A=A, E=E, rigid_position_columns=columns)
+
+    def in_coordinates(self, T, rigid_ids=()):
+        """(A, E) in structural coordinates q = T r (n, m): W^T A W, W^T E W with W = diag(T, T, I).
+        rigid_ids: for T's first columns, the rigid-body motions they are (rigid_body_motions'
+        column numbers, structure.rigid_motion_ids): their position columns then come from
+        rigid_position_columns, exact."""
+        n = self.n_q
+        na = self.A.shape[0] - 2 * n
+        W = sl.block_diag(T, T, np.eye(na))
+        A, E = W.T @ self.A @ W, W.T @ self.E @ W
+        s = self.structure
+        if rigid_ids and self.rigid_position_columns is not None and set(rigid_ids) <= set(getattr(s, "rigid_motion_ids", ())):
+            picked = [s.rigid_motion_ids.index(i) for i in rigid_ids]
+            k = len(rigid_ids)
+            scale = np.abs(s.rigid_motions).max()
+            if not np.allclose(T[:, :k], s.rigid_motions[:, picked], rtol=0.0, atol=1e-9 * scale):
+                raise ValueError("in_coordinates: T's first columns are not the structure's rigid-body motions")
+            A[:, :k] = W.T @ self.rigid_position_columns[:, picked]
+        return A, E
 
     def eigen(self, shift=0.1234, vectors=True, refine=False):
         """Finite eigenvalues (k,) and eigenvectors (nz, k) of the coupled system.
@@ -331,7 +356,9 @@ def linearise_coupled(coupling, state=None, structure=None, flow=None, load_map=
         if coupling.trefftz_drag_loads and frozen:
             K_qs = K_qs + _induced_drag_geometry_stiffness(coupling, coords, state, y0)
         D_eff = lin.D + D_qs - G @ (ss.D @ T_v + ss.E @ T_q)
-        K_eff = lin.K + K_qs - G @ ss.D @ T_q
+        operator_stiffness = G @ ss.D @ T_q
+        K_eff = lin.K + K_qs - operator_stiffness
+        K_rest = K_qs - operator_stiffness
     else:
         # nonlinear steady loads: their stiffness and damping by central differences of the
         # full RHS (aero on minus aero off, so the structural round-off cancels); the linear
@@ -344,7 +371,14 @@ def linearise_coupled(coupling, state=None, structure=None, flow=None, load_map=
             K_qs = K_qs - joint_geometric_stiffness(model, lin.T, steady_load_vector(coupling, state))
         dD = ss.D - coupling.D_ss
         D_eff = lin.D + D_qs - G @ (dD @ T_v + ss.E @ T_q)
-        K_eff = lin.K + K_qs - G @ dD @ T_q
+        operator_stiffness = G @ dD @ T_q
+        K_eff = lin.K + K_qs - operator_stiffness
+        K_rest = K_qs - operator_stiffness
+    columns = None
+    if lin.rigid_motions is not None:
+        R = lin.rigid_motions
+        columns = np.vstack([np.zeros_like(R), -(lin.rigid_stiffness + K_rest @ R),
+                             ss.B @ (T_q @ R) if na else np.zeros((0, R.shape[1]))])
     I = np.eye(n)
     A = np.zeros((2 * n + na, 2 * n + na))
     E = np.zeros_like(A)
@@ -361,7 +395,7 @@ def linearise_coupled(coupling, state=None, structure=None, flow=None, load_map=
         E[2 * n:, 2 * n:] = np.eye(na)
     return CoupledLinearSystem(A=A, E=E, structure=lin, T_q=T_q, T_v=T_v, G=G, y0=y0, speed=coupling.flow.speed,
                                aero_geometry=coupling.aero_geometry, K_steady=K_qs, D_steady=D_qs, T_c=T_c,
-                               nonlinear_steady=coupling.steady_model is not None)
+                               nonlinear_steady=coupling.steady_model is not None, rigid_position_columns=columns)
 
 
 def _kutta_joukowski_direction_derivatives(coupling, free, state, T_q, T_v, T_c, u0, y0):
@@ -485,12 +519,4 @@ def steady_load_vector(coupling, state):
 def nonlinear_rhs(coupling, q, q_t):
     """Full nonlinear ODE2 right-hand side (structure + all loads, aerodynamics in its current
     mode) at coordinates q, q_t (n_ode2,), as Exudyn evaluates it: M q_tt = rhs."""
-    import exudyn as exu
-    mbs = coupling.model.mbs
-    sd = mbs.systemData
-    CUR = exu.ConfigurationType.Current
-    solver = initialised_solver(mbs)
-    sd.SetODE2Coordinates(np.asarray(q, dtype=float), CUR)
-    sd.SetODE2Coordinates_t(np.asarray(q_t, dtype=float), CUR)
-    solver.ComputeODE2RHS(mbs)
-    return np.array(solver.GetSystemResidual())[: len(q)]
+    return ode2_rhs(coupling.model.mbs, q, q_t)

@@ -24,6 +24,7 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 
 from .aeroelastic import static_aeroelastic, linearise_coupled
+from .linear import rigid_body_motions
 from ..errors import InputError, SolverError, stop_if_interrupted
 from .static import StaticSettings
 
@@ -375,28 +376,25 @@ class FreeFlight:
         current (trimmed, deformed) state; a full-span model (not symmetric_half) adds the
         lateral-directional ones (n_free, 6): side translation (y_G), roll about x_G and yaw
         about z_G through the body node."""
-        from .modes import tait_bryan_xyz_rate_matrix
         model = self.model
-        sd = model.mbs.systemData
-        q = np.asarray(sd.GetODE2Coordinates(exu.ConfigurationType.Initial))
+        q = np.asarray(model.mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Initial))
         r_body = np.asarray(model.mbs.GetNodeOutput(model.body_node, OVT.Position, exu.ConfigurationType.Initial))
-        # (translation axis or None, rotation axis or None) of each motion
-        motions = [(0, None), (2, None), (None, 1)] + ([] if self.symmetric else [(1, None), (None, 0), (None, 2)])
-        R = np.zeros((model.n_ode2, len(motions)))
-        nodes = {n for h in model.members.values() for n in h.nodes}
-        for node in nodes:
-            idx = model.node_coordinate_indices(node)
-            r = np.asarray(model.mbs.GetNodeOutput(node, OVT.Position, exu.ConfigurationType.Initial))
-            angles = np.asarray(model.mbs.GetNodeParameter(node, "referenceCoordinates"))[3:] + q[idx[3:]]
-            rate = tait_bryan_xyz_rate_matrix(angles)
-            for j, (axis_t, axis_r) in enumerate(motions):
-                if axis_t is not None:
-                    R[idx[axis_t], j] = 1.0
-                else:
-                    e = np.eye(3)[axis_r]
-                    R[idx[:3], j] = np.cross(e, r - r_body)
-                    R[idx[3:], j] = np.linalg.solve(rate, e)
-        return R[system.structure.free]
+        return rigid_body_motions(model, q, r_body)[system.structure.free][:, list(self.rigid_motion_ids)]
+
+    def rigid_position_columns(self, system):
+        """(rows of system.A, k) system.A's position columns on rigid_body_modes, exact (the
+        structure's from exact rigid motions, CoupledLinearSystem.rigid_position_columns), or
+        None for a system without them."""
+        s = system.structure
+        if system.rigid_position_columns is None or not set(self.rigid_motion_ids) <= set(getattr(s, "rigid_motion_ids", ())):
+            return None
+        return system.rigid_position_columns[:, [s.rigid_motion_ids.index(i) for i in self.rigid_motion_ids]]
+
+    @property
+    def rigid_motion_ids(self):
+        """rigid_body_motions' column numbers of rigid_body_modes' columns: x, z translations and
+        pitch; a full-span model also y translation, roll and yaw."""
+        return (0, 2, 4) if self.symmetric else (0, 2, 4, 1, 3, 5)
 
     def _eigen(self, system, R):
         """system.eigen() in coordinates split into the exact rigid-body motions R and their
@@ -408,15 +406,16 @@ class FreeFlight:
         round-off (machine epsilon x the largest entry) leaves at about 1e-2 N/m: in the nodal
         coordinates the eigen-solver then moves the neutral translations to spurious slow modes
         of 1e-3 1/s and the flight modes by up to 1 % with the shift. In the split coordinates the
-        translations are exact and the result does not depend on the shift; the round-off of the
-        tangent's rigid-body columns stays (see docs/full-span.md, rigid limit)."""
+        translations are exact and the result does not depend on the shift, and the rigid-body
+        columns are the system's exact ones (CoupledLinearSystem.rigid_position_columns: the
+        structure's from exact rigid motions; see docs/full-span.md, rigid limit)."""
         import scipy.linalg as sl
         n = system.n_q
         na = system.A.shape[0] - 2 * n
         M = system.E[n:2 * n, n:2 * n]
         T = np.hstack([R, sl.null_space(R.T @ M)])
         W = sl.block_diag(T, T, np.eye(na))
-        A, E = W.T @ system.A @ W, W.T @ system.E @ W
+        A, E = system.in_coordinates(T, self.rigid_motion_ids)
         A[:, [0, 1] if self.symmetric else [0, 1, 3]] = 0.0      # translations (order of rigid_body_modes)
         lam, Z = replace(system, A=A, E=E).eigen(refine=True)
         return lam, W @ Z

@@ -25,6 +25,11 @@ class LinearStructure:
     free: np.ndarray
     n_ode2: int
     T: np.ndarray = None    # (n_ode2, n_free) with q = T q_free when joints tie coordinates, else None
+    #: a free-floating body's admissible rigid-body motions (rigid_body_motions' column numbers,
+    #: their columns (n_free, k) and K's exact action on them (n_free, k), rigid_body_tangent)
+    rigid_motion_ids: tuple = ()
+    rigid_motions: np.ndarray = None
+    rigid_stiffness: np.ndarray = None
 
     @property
     def coordinates(self):
@@ -187,7 +192,9 @@ class ConnectorSystem:
 
 def linearise_structure(model, include_loads=True, state=None):
     """LinearStructure of model about `state` (SystemState; default: the model's initial
-    state), constrained coordinates eliminated."""
+    state), constrained coordinates eliminated. With the loads included, a model with a
+    free-floating body also carries the tangent's exact action on its admissible rigid-body
+    motions (rigid_body_tangent; products of K with them carry K's round-off)."""
     if state is not None:
         model.set_state(state)
     M, K, D = structural_matrices(model, include_loads)
@@ -195,9 +202,126 @@ def linearise_structure(model, include_loads=True, state=None):
     free, T = reduction(model)
     if T is None:
         ix = np.ix_(free, free)
-        return LinearStructure(M=M[ix], K=K[ix], D=D[ix], free=free, n_ode2=n)
-    return LinearStructure(M=T.T @ M @ T, K=T.T @ K @ T - joint_geometric_stiffness(model, T), D=T.T @ D @ T,
-                           free=free, n_ode2=n, T=T)
+        lin = LinearStructure(M=M[ix], K=K[ix], D=D[ix], free=free, n_ode2=n)
+    else:
+        lin = LinearStructure(M=T.T @ M @ T, K=T.T @ K @ T - joint_geometric_stiffness(model, T), D=T.T @ D @ T,
+                              free=free, n_ode2=n, T=T)
+    if include_loads and getattr(model, "body_node", None) is not None:
+        lin.rigid_motion_ids, lin.rigid_motions, lin.rigid_stiffness = exact_rigid_body_stiffness(model, lin)
+    return lin
+
+
+#: step of the exact rigid motions (rad, or m per metre of the model's extent): the elastic forces
+#: do not change along them (no strain), the loads' central difference is O(h^2)
+RIGID_MOTION_STEP = 1e-3
+
+
+def rigid_body_motions(model, q, pivot_G):
+    """(n_ode2, 6) first-order rigid-body motions of all member nodes about ODE2 coordinates q:
+    translations along x_G, y_G, z_G and rotations about x_G, y_G, z_G through pivot_G (the node
+    displacements and Tait-Bryan xyz angle changes)."""
+    from .modes import tait_bryan_xyz_rate_matrix
+    mbs = model.mbs
+    R = np.zeros((q.size, 6))
+    for node in {n for h in model.members.values() for n in h.nodes}:
+        idx = model.node_coordinate_indices(node)
+        ref = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), dtype=float)
+        r = ref[:3] + q[idx[:3]]
+        rate = tait_bryan_xyz_rate_matrix(ref[3:] + q[idx[3:]])
+        for axis in range(3):
+            e = np.eye(3)[axis]
+            R[idx[axis], axis] = 1.0
+            R[idx[:3], 3 + axis] = np.cross(e, r - pivot_G)
+            R[idx[3:], 3 + axis] = np.linalg.solve(rate, e)
+    return R
+
+
+def rigidly_moved_coordinates(model, q, pivot_G, motion, h):
+    """ODE2 coordinates of the whole model moved rigidly from q by the finite motion `motion`
+    (rigid_body_motions' column: 0-2 a translation by h m, 3-5 a rotation by h rad through
+    pivot_G): node positions and orientations exactly moved, angles on the branch of q's."""
+    from exudyn.rigidBodyUtilities import RotationMatrix2RotXYZ
+    mbs = model.mbs
+    moved = np.array(q, dtype=float)
+    C_h = np.asarray(RotXYZ2RotationMatrix(h * np.eye(3)[motion - 3])) if motion >= 3 else np.eye(3)
+    shift = h * np.eye(3)[motion] if motion < 3 else np.zeros(3)
+    for node in {n for hd in model.members.values() for n in hd.nodes}:
+        idx = model.node_coordinate_indices(node)
+        ref = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), dtype=float)
+        r = ref[:3] + q[idx[:3]]
+        angles = ref[3:] + q[idx[3:]]
+        moved[idx[:3]] = pivot_G + C_h @ (r - pivot_G) + shift - ref[:3]
+        turned = np.asarray(RotationMatrix2RotXYZ(C_h @ np.asarray(RotXYZ2RotationMatrix(angles))))
+        moved[idx[3:]] = angles + (turned - angles + np.pi) % (2 * np.pi) - np.pi - ref[3:]
+    return moved
+
+
+def ode2_rhs(mbs, q, q_t):
+    """The ODE2 right-hand side (n,) of mbs (all forces and loads as they are now) at coordinates
+    q, q_t (the current configuration is left at them): M q_tt = rhs."""
+    sd = mbs.systemData
+    solver = initialised_solver(mbs)
+    sd.SetODE2Coordinates(np.asarray(q, dtype=float), exu.ConfigurationType.Current)
+    sd.SetODE2Coordinates_t(np.asarray(q_t, dtype=float), exu.ConfigurationType.Current)
+    solver.ComputeODE2RHS(mbs)
+    return np.array(solver.GetSystemResidual())[:len(q)]
+
+
+def rigid_body_tangent(model, free, T, motions, pivot_G, q, q_t):
+    """-d f_free / d a (n_free, k): the reduced tangent's action on rigid-body motions `motions`
+    (rigid_body_motions' columns), by central differences of the reduced right-hand side
+    f_free = T(q)^T rhs(q) (rhs[free] without joints) along the exact rigid motions.
+
+    A stiff structure's tangent from Exudyn acts on a rigid motion as a cancellation of large
+    terms, and so does any product with it: with every stiffness x 1e4 the HALE aircraft's
+    yawing moment of a rotation about the vertical comes out 1.5 N m/rad off its 758.6 (against
+    the steady loads' -758.6 the heading is then not neutral, and the spiral moves by 15 %).
+    Along an exact rigid motion the elastic forces only turn, so the difference has the
+    round-off of the forces themselves, and a large step leaves it small.
+    """
+    sd = model.mbs.systemData
+    CUR = exu.ConfigurationType.Current
+    extent = 1.0
+    positions = [np.asarray(model.node_positions(m, exu.ConfigurationType.Initial)) for m in model.members]
+    if positions:
+        points = np.vstack(positions)
+        extent = max(1.0, float(np.max(points.max(axis=0) - points.min(axis=0))))
+
+    def reduced_rhs(q_moved):
+        f = ode2_rhs(model.mbs, q_moved, q_t)
+        if T is None:
+            return f[free]
+        return reduction(model, q_moved)[1].T @ f
+
+    out = np.zeros((len(free) if T is None else T.shape[1], len(motions)))
+    try:
+        for j, motion in enumerate(motions):
+            h = RIGID_MOTION_STEP * (extent if motion < 3 else 1.0)
+            plus = reduced_rhs(rigidly_moved_coordinates(model, q, pivot_G, motion, h))
+            minus = reduced_rhs(rigidly_moved_coordinates(model, q, pivot_G, motion, -h))
+            out[:, j] = -(plus - minus) / (2 * h)
+    finally:
+        sd.SetODE2Coordinates(q, CUR)
+        sd.SetODE2Coordinates_t(q_t, CUR)
+    return out
+
+
+def exact_rigid_body_stiffness(model, lin):
+    """(ids, R, K_R) of lin's model about its initial state: the admissible rigid-body motions
+    through the body node (rigid_body_motions' columns the fixed coordinates allow: all six of a
+    free aircraft, three of a symmetric half model, none while the trim supports hold the body),
+    their columns R (n_free, k) and the structure's exact K R (rigid_body_tangent)."""
+    sd = model.mbs.systemData
+    INI = exu.ConfigurationType.Initial
+    q = np.array(sd.GetODE2Coordinates(INI), dtype=float)
+    q_t = np.array(sd.GetODE2Coordinates_t(INI), dtype=float)
+    pivot_G = np.asarray(model.mbs.GetNodeOutput(model.body_node, exu.OutputVariableType.Position, INI), dtype=float)
+    R_full = rigid_body_motions(model, q, pivot_G)
+    fixed = model.fixed_coordinates
+    ids = tuple(j for j in range(6) if not np.any(np.abs(R_full[fixed, j]) > 1e-12 * np.abs(R_full[:, j]).max()))
+    if not ids:
+        return (), None, None
+    return ids, R_full[lin.free][:, ids], rigid_body_tangent(model, lin.free, lin.T, ids, pivot_G, q, q_t)
 
 
 def joint_geometric_stiffness(model, T, f=None):

@@ -225,6 +225,7 @@ def modal_projection(system, basis):
         E_m[2 * m:, 2 * m:] = E[2 * n:, 2 * n:]
     lin = ModalStructure(system.structure, Phi)
     return replace(system, A=A_m, E=E_m, structure=lin, T_q=system.T_q @ Phi, T_v=system.T_v @ Phi,
+                   rigid_position_columns=None,
                    G=Phi.T @ system.G,
                    K_steady=None if system.K_steady is None else Phi.T @ system.K_steady @ Phi,
                    D_steady=None if system.D_steady is None else Phi.T @ system.D_steady @ Phi,

@@ -205,13 +205,13 @@ def test_independent_and_stiffened_trims_agree(independent, stiffened):
     assert t["thrust"] == pytest.approx(independent["thrust"], rel=2e-3)
 
 
-# measured errors at stiffness x 1e4 (x 1e3 in brackets): phugoid 0.18 % (0.02 %), short period
-# (the worse of its two real roots) 0.10 % (0.01 %), roll subsidence 0.017 % (0.014 %), spiral
-# 0.42 % (0.013 %), Dutch roll 0.009 % (0.004 %). The phugoid and the short period grow with the
-# stiffness: the floor of the round-off of the structural tangent's rigid-body columns (machine
-# epsilon x the largest element stiffness), about 1e-3 at x 1e4. The slow spiral and Dutch roll
-# sit on that floor at x 1e4 too: with the trim tolerance 1e-10 instead of 1e-6 the spiral error
-# is 0.23 % (the one-member full span: 0.009 % and 0.21 %), the Dutch roll's 0.007 %.
+# measured errors at stiffness x 1e4 (x 1e3 in brackets): phugoid 0.24 % (0.024 %), short period
+# (the worse of its two real roots) 0.14 % (0.010 %), roll subsidence 0.017 % (0.014 %), spiral
+# 0.50 % (0.017 %), Dutch roll 0.005 % (0.004 %). The linearisation's rigid-body columns are exact
+# (linear.rigid_body_tangent), yet the phugoid and the short period grow with the stiffness: most
+# likely the trimmed state's own residual, whose forces grow with the stiffness at a given Newton
+# tolerance (with products of the stiff tangent instead of the exact columns, and the trim
+# tolerance 1e-10 instead of 1e-6, the spiral error was 0.23 %).
 # Tolerances a few times those, the phugoid and the spiral at the acceptance value (1 %).
 TOLERANCE = {"phugoid": 0.01, "short_period": 5e-3, "roll": 1e-3, "spiral": 0.01, "dutch_roll": 5e-4}
 

@@ -215,7 +215,7 @@ def _frequency_and_damping(lam):
 @pytest.mark.slow
 def test_hale_phugoid_matches_sharpy(flexible):
     """Phugoid against SHARPy's (-0.0591 +- 0.3018i rad/s): acceptance 5 % in frequency, 10 % in
-    damping ratio; measured -1.2 % / +0.7 % (our -0.0588 +- 0.2982i)."""
+    damping ratio; measured -1.4 % / +1.0 % (our -0.0589 +- 0.2975i)."""
     (w, z), (w_s, z_s) = _frequency_and_damping(_root(flexible, "phugoid")), _frequency_and_damping(_sharpy("phugoid"))
     assert w == pytest.approx(w_s, rel=0.05)
     assert z == pytest.approx(z_s, rel=0.10)
@@ -414,8 +414,8 @@ def test_hale_flight_modes_match_sharpy_at_half_its_time_step_with_consistent_eu
     (algebra.deuler_dt_NED swapped in: DUTCH_ROLL_CAUSE; results/hale_aircraft_x1_M8_w40_linear_
     variants_eulerNED.json, same trim and model; the longitudinal and roll roots are unchanged by
     the swap). Acceptance 5 % in frequency, 10 % in damping ratio. Measured (stored runs of both):
-    phugoid -1.3 % / +1.4 %, short period +0.9 % / +5.9 %, roll +1.5 %, spiral -0.8 %, Dutch roll
-    -3.8 % / -2.9 % (SHARPy -1.004 +- 0.643i)."""
+    phugoid -1.5 % / +1.7 %, short period +0.9 % / +5.9 %, roll +1.5 %, spiral -4.1 %, Dutch roll
+    -2.3 % / -2.8 % (ours -0.953 +- 0.669i)."""
     m = SHARPY_M8_EULER_NED["flight_modes"][mode]
     (w, z), (w_s, z_s) = (_frequency_and_damping(_root(flexible_m8, mode)),
                           _frequency_and_damping(complex(m["real"], m["imag"])))
@@ -576,7 +576,7 @@ def test_hale_dutch_roll_and_spiral_match_sharpys_nonlinear_gust_response(flexib
     simulation (fitted to its free response after a lateral gust: -1.017 +- 0.636i, -0.388 rad/s;
     the fit recovers the project's roots from the project's own linear response to 1.5 % in
     frequency and 3.3 % in the spiral). Acceptance 5 % in frequency, 10 % in damping ratio, 5 % in
-    the spiral's rate; measured -4.0 %, -3.7 %, +0.7 % (SHARPy's linear roots -0.702 +- 0.515i and
+    the spiral's rate; measured -2.6 %, -3.7 %, -2.5 % (SHARPy's linear roots -0.702 +- 0.515i and
     -1.127 are 27 % and 190 % off its own nonlinear response)."""
     dutch, spiral = _lateral_gust_fit()
     (w, z), (w_s, z_s) = _frequency_and_damping(_root(flexible, "dutch_roll")), _frequency_and_damping(dutch)

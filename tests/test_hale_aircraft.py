@@ -267,7 +267,8 @@ DUTCH_ROLL_CAUSE = ("SHARPy 2.4's linear Euler-angle propagation: its LinearBeam
                     "within 4 % of this root: the error is in SHARPy's linearisation only")
 SPIRAL_CAUSE = ("SHARPy 2.4's linear Euler-angle propagation (DUTCH_ROLL_CAUSE): with algebra.deuler_dt_NED swapped "
                 "into SHARPy its spiral is -0.396 rad/s flexible (this one -0.378, -4.5 %) and -0.0199 in the rigid "
-                "limit (the classical model's -0.0193); with its deuler_dt the classical model reproduces SHARPy's "
+                "limit (the classical model's with the wake frozen along the trim velocity, as SHARPy's linear lattice has it: "
+                "-0.0193); with its deuler_dt the classical model reproduces SHARPy's "
                 "rigid-limit -0.143 (-0.141); SHARPy's nonlinear gust response has its spiral at -0.388 rad/s")
 
 

@@ -210,10 +210,10 @@ def test_independent_and_stiffened_trims_agree(independent, stiffened):
 # 0.50 % (0.017 %), Dutch roll 0.005 % (0.004 %). The linearisation's rigid-body columns are exact
 # (linear.rigid_body_tangent), yet the errors grow with the stiffness, and the aircraft frozen in
 # its trimmed shape has them too: the structure's rolling stiffness on the rigid motions is 0.3 %
-# off the trend of x 1e2 / 1e3 at x 1e4, as the round-off of the stiff elastic forces at the
-# trimmed state would make it (the elastic forces of that state turned with the motion instead of
-# evaluated on the moved shapes give the same), not the trim (with the trim tolerance 1e-10
-# instead of 1e-6: phugoid 0.21 %, short period 0.11 %, spiral 0.45 %).
+# off the trend of x 1e2 / 1e3 at x 1e4. The trimmed state's nodal force residual is 1.1 N at
+# x 1e4 (0.08 N at x 1e3: the static Newton's tolerance on a stiff structure), and a rigid motion
+# turns it with the elastic forces it is left in (the trim tolerance on the body's reactions is
+# not it: 1e-10 instead of 1e-6 gives phugoid 0.21 %, short period 0.11 %, spiral 0.45 %).
 # Tolerances a few times those, the phugoid and the spiral at the acceptance value (1 %).
 TOLERANCE = {"phugoid": 0.01, "short_period": 5e-3, "roll": 1e-3, "spiral": 0.01, "dutch_roll": 5e-4}
 

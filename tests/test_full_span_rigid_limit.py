@@ -205,17 +205,14 @@ def test_independent_and_stiffened_trims_agree(independent, stiffened):
     assert t["thrust"] == pytest.approx(independent["thrust"], rel=2e-3)
 
 
-# measured errors at stiffness x 1e4 (x 1e3 in brackets): phugoid 0.24 % (0.024 %), short period
-# (the worse of its two real roots) 0.14 % (0.010 %), roll subsidence 0.017 % (0.014 %), spiral
-# 0.50 % (0.017 %), Dutch roll 0.005 % (0.004 %). The linearisation's rigid-body columns are exact
-# (linear.rigid_body_tangent), yet the errors grow with the stiffness, and the aircraft frozen in
-# its trimmed shape has them too: the structure's rolling stiffness on the rigid motions is 0.3 %
-# off the trend of x 1e2 / 1e3 at x 1e4. The trimmed state's nodal force residual is 1.1 N at
-# x 1e4 (0.08 N at x 1e3: the static Newton's tolerance on a stiff structure), and a rigid motion
-# turns it with the elastic forces it is left in (the trim tolerance on the body's reactions is
-# not it: 1e-10 instead of 1e-6 gives phugoid 0.21 %, short period 0.11 %, spiral 0.45 %).
-# Tolerances a few times those, the phugoid and the spiral at the acceptance value (1 %).
-TOLERANCE = {"phugoid": 0.01, "short_period": 5e-3, "roll": 1e-3, "spiral": 0.01, "dutch_roll": 5e-4}
+# measured errors at stiffness x 1e4 (x 1e3 in brackets): phugoid 0.032 % (0.024 %), short period
+# (the worse of its two real roots) 0.013 % (0.010 %), roll subsidence 0.017 % (0.014 %), spiral
+# 0.002 % (0.017 %), Dutch roll 0.001 % (0.004 %). The linearisation's rigid-body columns are those
+# of the trimmed state in equilibrium (linear.rigid_body_tangent): the stiff trim is left with a
+# nodal residual of 1.1 N (the static Newton's tolerance on a stiff structure), which a rigid
+# motion would turn into 0.3 % of the rolling stiffness on the rigid motions (then the phugoid
+# 0.24 %, the spiral 0.50 %). Tolerances a few times those.
+TOLERANCE = {"phugoid": 1e-3, "short_period": 5e-4, "roll": 5e-4, "spiral": 1e-4, "dutch_roll": 5e-5}
 
 
 @pytest.mark.parametrize("mode", list(TOLERANCE))

@@ -522,7 +522,7 @@ def test_hale_rigid_limit_short_period_matches_the_classical_rigid_model(rigid_q
 @pytest.mark.slow
 def test_hale_rigid_limit_spiral_matches_the_classical_rigid_model(rigid_quasi_steady):
     """Rigid-limit spiral against the classical model's -0.01808 rad/s: acceptance 1 %; measured
-    +0.05 %. Its position columns on the rigid-body motions come from exact rigid motions of the
+    +0.11 %. Its position columns on the rigid-body motions come from exact rigid motions of the
     stiff structure (linear.rigid_body_tangent): with the products of Exudyn's tangent the heading
     was not neutral (-1.7 N m/rad of yawing moment per radian) and this spiral -0.0146 rad/s."""
     assert abs(_root(rigid_quasi_steady, "spiral")) / abs(_classical("spiral")) - 1 == pytest.approx(0.0, abs=0.003)

@@ -57,7 +57,7 @@ def test_rigid_motion_moves_every_node_exactly(soft):
 def test_rigid_body_columns_equal_the_tangent_of_a_soft_structure(soft):
     """All six motions are admissible in free flight, and on the unstiffened aircraft at trim,
     whose tangent's round-off is small, the exact columns equal Exudyn's tangent times the motions
-    (an independent computation of the same derivative). Measured: 3.3e-7 of the largest
+    (an independent computation of the same derivative). Measured: 1.7e-7 of the largest
     column entry (257 N); tolerance 1e-6."""
     _, system = soft
     lin = system.structure
@@ -90,12 +90,12 @@ def _heading_residual(ff, system, columns):
 
 def test_stiffened_aircraft_keeps_its_heading_neutral(stiff):
     """Every stiffness x 1e4: the heading residual of the quasi-steady linearisation with its exact
-    rigid-body columns vanishes (closed form: zero). Measured -2.3e-4 N m/rad, 6.5e-8 of its position
-    part (3493 N m/rad); tolerance 3e-7 (with the tangent's products instead: 1.7e-6, printed)."""
+    rigid-body columns vanishes (closed form: zero). Measured -1.7e-5 N m/rad, 5e-9 of its position
+    part (3493 N m/rad); tolerance 3e-8 (with the tangent's products instead: 1.7e-6, printed)."""
     ff, system = stiff
     qs = system.quasi_steady()
     n = qs.n_q
     residual, part = _heading_residual(ff, qs, ff.rigid_position_columns(qs))
     products, _ = _heading_residual(ff, qs, qs.A[:, :n] @ ff.rigid_body_modes(qs))
     print(f"heading residual {residual:.3e} N m/rad of {part:.4g}; with the tangent's products {products:.3e}")
-    assert abs(residual) < 3e-7 * abs(part)
+    assert abs(residual) < 3e-8 * abs(part)

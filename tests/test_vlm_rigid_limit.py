@@ -133,12 +133,12 @@ def test_independent_and_stiffened_vlm_trims_agree(independent, stiffened):
 # The project's quasi-steady linearisation (CoupledLinearSystem.quasi_steady: the nonlinear steady
 # lattice's derivatives, no wake states) against the independent stability-derivative model
 # (acceptance: within 1 %). Measured at stiffness x 1e4: phugoid (two real roots, 0.104 and
-# -0.273 1/s: the aircraft is nearly neutral in pitch, M_w = 1.5 N s/m) 6.4e-4, short period (two
-# real roots, -4.30 and -10.17 1/s) 5.3e-5, roll subsidence 1.0e-5, spiral 1.2e-4, Dutch roll
-# 1.2e-5 (the flight modes' exact rigid-body columns, linear.rigid_body_tangent: with products of
-# the stiff tangent the spiral and the Dutch roll were 4.8e-3 and 1.5e-3). Tolerances a few times
-# those.
-TOLERANCE = {"phugoid": 3e-3, "short_period": 3e-4, "roll": 5e-5, "spiral": 5e-4, "dutch_roll": 5e-5}
+# -0.273 1/s: the aircraft is nearly neutral in pitch, M_w = 1.5 N s/m) 2.4e-4, short period (two
+# real roots, -4.30 and -10.17 1/s) 5.3e-5, roll subsidence 1.0e-5, spiral 2.1e-5, Dutch roll
+# 3.8e-5 (the flight modes' rigid-body columns from exact rigid motions of the trimmed state in
+# equilibrium, linear.rigid_body_tangent: with products of the stiff tangent the spiral and the
+# Dutch roll were 4.8e-3 and 1.5e-3). Tolerances a few times those.
+TOLERANCE = {"phugoid": 1e-3, "short_period": 3e-4, "roll": 5e-5, "spiral": 1e-4, "dutch_roll": 1.5e-4}
 
 
 @pytest.mark.parametrize("mode", list(TOLERANCE))
@@ -149,7 +149,7 @@ def test_vlm_rigid_limit_flight_modes_within_1_percent(independent, stiffened, m
 def test_vlm_unsteady_slow_lateral_modes_near_the_quasi_steady_model(independent, stiffened):
     # the linearisation with the wake states (the case's 20-chord wake): the slow lateral roots
     # (|lambda| c / 2V < 0.02) stay near the quasi-steady model; measured Dutch roll 0.53 %, spiral
-    # 0.61 %. The roll subsidence (-8.9 1/s: |lambda| c / 2V = 0.9) and the short period (-4.3,
+    # 0.60 %. The roll subsidence (-8.9 1/s: |lambda| c / 2V = 0.9) and the short period (-4.3,
     # -10.2 1/s) are not quasi-steady on this aircraft (the wake's lag turns the roll into
     # -2.07 +- 0.85i 1/s), nor is the phugoid pair, which follows the small M_w closely (25 %).
     assert _error(independent, stiffened, "dutch_roll", "unsteady") < 0.015

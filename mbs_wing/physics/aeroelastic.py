@@ -328,11 +328,17 @@ def linearise_coupled(coupling, state=None, structure=None, flow=None, load_map=
     # zero steady loads (undeformed, zero incidence) carry no geometric stiffness: skip them;
     # a nonlinear steady model has its geometric stiffness in steady_load_derivatives
     frozen = np.any(y0) and coupling.steady_model is None
+    # a free body's rigid-body columns are those of the state in equilibrium with all its loads:
+    # the nonlinear steady loads, off in the structure's linearisation, are balanced too
+    steady_loads = None
+    if coupling.steady_model is not None and getattr(model, "body_node", None) is not None:
+        steady_loads = steady_load_vector(coupling, state)
+        model.mbs.systemData.SetODE2Coordinates(state.q, CFG.Current)
     if structure is not None and not frozen:
         lin = structure
     else:
         with coupling.aero_mode("frozen" if frozen else "off", y_frozen=y_frozen):
-            lin = linearise_structure(model, include_loads=True)
+            lin = linearise_structure(model, include_loads=True, balanced_loads=steady_loads)
     # the Jacobians in the reduced coordinates (through T when joints tie a lifting member's nodes)
     coords = lin.coordinates
     T_q, T_v, _ = coupling.strip_input_jacobians(coords, state)
@@ -368,7 +374,8 @@ def linearise_coupled(coupling, state=None, structure=None, flow=None, load_map=
             # the joints turning with the structure under the steady loads they pass on (the
             # structure above was linearised with the aerodynamics off): a lifting surface on a
             # joined or rigid member
-            K_qs = K_qs - joint_geometric_stiffness(model, lin.T, steady_load_vector(coupling, state))
+            loads = steady_load_vector(coupling, state) if steady_loads is None else steady_loads
+            K_qs = K_qs - joint_geometric_stiffness(model, lin.T, loads)
         dD = ss.D - coupling.D_ss
         D_eff = lin.D + D_qs - G @ (dD @ T_v + ss.E @ T_q)
         operator_stiffness = G @ dD @ T_q

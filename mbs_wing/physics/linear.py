@@ -190,11 +190,13 @@ class ConnectorSystem:
         return dK, dD
 
 
-def linearise_structure(model, include_loads=True, state=None):
+def linearise_structure(model, include_loads=True, state=None, balanced_loads=None):
     """LinearStructure of model about `state` (SystemState; default: the model's initial
     state), constrained coordinates eliminated. With the loads included, a model with a
     free-floating body also carries the tangent's exact action on its admissible rigid-body
-    motions (rigid_body_tangent; products of K with them carry K's round-off)."""
+    motions (rigid_body_tangent; products of K with them carry K's round-off), of the state in
+    equilibrium with its loads and balanced_loads ((n_ode2,) loads beyond the model's own in the
+    current mode, e.g. the steady aerodynamics; None: none)."""
     if state is not None:
         model.set_state(state)
     M, K, D = structural_matrices(model, include_loads)
@@ -207,7 +209,7 @@ def linearise_structure(model, include_loads=True, state=None):
         lin = LinearStructure(M=T.T @ M @ T, K=T.T @ K @ T - joint_geometric_stiffness(model, T), D=T.T @ D @ T,
                               free=free, n_ode2=n, T=T)
     if include_loads and getattr(model, "body_node", None) is not None:
-        lin.rigid_motion_ids, lin.rigid_motions, lin.rigid_stiffness = exact_rigid_body_stiffness(model, lin)
+        lin.rigid_motion_ids, lin.rigid_motions, lin.rigid_stiffness = exact_rigid_body_stiffness(model, lin, balanced_loads)
     return lin
 
 
@@ -267,17 +269,46 @@ def ode2_rhs(mbs, q, q_t):
     return np.array(solver.GetSystemResidual())[:len(q)]
 
 
-def rigid_body_tangent(model, free, T, motions, pivot_G, q, q_t):
+def turned_elastic_forces(model, q, q_moved, f_elastic, motion, h):
+    """The elastic generalised forces f_elastic (n_ode2,) of coordinates q after the whole model
+    moved rigidly to q_moved (rigidly_moved_coordinates' motion and h): the internal forces are
+    objective, so each node's force and moment turn with the motion (a translation leaves them),
+    F -> C_h F and, on the Tait-Bryan angle coordinates, Q = G(a)^T M -> G(a_moved)^T C_h M
+    (G the rate matrix, omega_G = G da/dt)."""
+    turned = np.array(f_elastic, dtype=float)
+    if motion < 3:
+        return turned
+    from .modes import tait_bryan_xyz_rate_matrix
+    mbs = model.mbs
+    C_h = np.asarray(RotXYZ2RotationMatrix(h * np.eye(3)[motion - 3]))
+    for node in {n for hd in model.members.values() for n in hd.nodes}:
+        idx = model.node_coordinate_indices(node)
+        ref = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), dtype=float)[3:]
+        moment_G = np.linalg.solve(tait_bryan_xyz_rate_matrix(ref + q[idx[3:]]).T, f_elastic[idx[3:]])
+        turned[idx[:3]] = C_h @ f_elastic[idx[:3]]
+        turned[idx[3:]] = tait_bryan_xyz_rate_matrix(ref + q_moved[idx[3:]]).T @ (C_h @ moment_G)
+    return turned
+
+
+def rigid_body_tangent(model, free, T, motions, pivot_G, q, q_t, balanced_loads=None):
     """-d f_free / d a (n_free, k): the reduced tangent's action on rigid-body motions `motions`
     (rigid_body_motions' columns), by central differences of the reduced right-hand side
-    f_free = T(q)^T rhs(q) (rhs[free] without joints) along the exact rigid motions.
+    f_free = T(q)^T rhs(q) (rhs[free] without joints) along the exact rigid motions: the loads
+    and inertia evaluated on the moved shapes with the elastic forces off
+    (BeamModel.elastic_forces_off), the elastic forces those of the state in equilibrium, turned
+    with the motion (turned_elastic_forces).
+
+    The state's elastic forces are taken in equilibrium with all its loads: Exudyn's less the
+    state's reduced residual r (the right-hand side with balanced_loads, (n_ode2,) the loads
+    beyond the model's own in the current mode, e.g. the steady aerodynamics; None: none), spread
+    as T (T^T T)^-1 r. A rigid motion would otherwise turn that residual: the Helios flying wing
+    trimmed with every stiffness x 1e4 is left with 1.1 N (the static Newton's tolerance on a
+    stiff structure), 0.3 % of its rolling stiffness on the rigid motions.
 
     A stiff structure's tangent from Exudyn acts on a rigid motion as a cancellation of large
     terms, and so does any product with it: with every stiffness x 1e4 the HALE aircraft's
     yawing moment of a rotation about the vertical comes out 1.5 N m/rad off its 758.6 (against
     the steady loads' -758.6 the heading is then not neutral, and the spiral moves by 15 %).
-    Along an exact rigid motion the elastic forces only turn, so the difference has the
-    round-off of the forces themselves, and a large step leaves it small.
     """
     sd = model.mbs.systemData
     CUR = exu.ConfigurationType.Current
@@ -287,30 +318,40 @@ def rigid_body_tangent(model, free, T, motions, pivot_G, q, q_t):
         points = np.vstack(positions)
         extent = max(1.0, float(np.max(points.max(axis=0) - points.min(axis=0))))
 
-    def reduced_rhs(q_moved):
-        f = ode2_rhs(model.mbs, q_moved, q_t)
-        if T is None:
-            return f[free]
-        return reduction(model, q_moved)[1].T @ f
+    def loads_rhs(q_at):
+        with model.elastic_forces_off():
+            return ode2_rhs(model.mbs, q_at, q_t)
 
     out = np.zeros((len(free) if T is None else T.shape[1], len(motions)))
     try:
+        total = ode2_rhs(model.mbs, q, q_t)
+        f_elastic = total - loads_rhs(q)
+        if balanced_loads is not None:
+            total = total + balanced_loads
+        if T is None:
+            f_elastic[free] -= total[free]
+        else:
+            f_elastic -= T @ np.linalg.solve(T.T @ T, T.T @ total)
         for j, motion in enumerate(motions):
             h = RIGID_MOTION_STEP * (extent if motion < 3 else 1.0)
-            plus = reduced_rhs(rigidly_moved_coordinates(model, q, pivot_G, motion, h))
-            minus = reduced_rhs(rigidly_moved_coordinates(model, q, pivot_G, motion, -h))
-            out[:, j] = -(plus - minus) / (2 * h)
+            parts = []
+            for step in (h, -h):
+                q_moved = rigidly_moved_coordinates(model, q, pivot_G, motion, step)
+                f = loads_rhs(q_moved) + turned_elastic_forces(model, q, q_moved, f_elastic, motion, step)
+                parts.append(f[free] if T is None else reduction(model, q_moved)[1].T @ f)
+            out[:, j] = -(parts[0] - parts[1]) / (2 * h)
     finally:
         sd.SetODE2Coordinates(q, CUR)
         sd.SetODE2Coordinates_t(q_t, CUR)
     return out
 
 
-def exact_rigid_body_stiffness(model, lin):
+def exact_rigid_body_stiffness(model, lin, balanced_loads=None):
     """(ids, R, K_R) of lin's model about its initial state: the admissible rigid-body motions
     through the body node (rigid_body_motions' columns the fixed coordinates allow: all six of a
     free aircraft, three of a symmetric half model, none while the trim supports hold the body),
-    their columns R (n_free, k) and the structure's exact K R (rigid_body_tangent)."""
+    their columns R (n_free, k) and the structure's exact K R (rigid_body_tangent, with
+    balanced_loads)."""
     sd = model.mbs.systemData
     INI = exu.ConfigurationType.Initial
     q = np.array(sd.GetODE2Coordinates(INI), dtype=float)
@@ -321,7 +362,8 @@ def exact_rigid_body_stiffness(model, lin):
     ids = tuple(j for j in range(6) if not np.any(np.abs(R_full[fixed, j]) > 1e-12 * np.abs(R_full[:, j]).max()))
     if not ids:
         return (), None, None
-    return ids, R_full[lin.free][:, ids], rigid_body_tangent(model, lin.free, lin.T, ids, pivot_G, q, q_t)
+    return ids, R_full[lin.free][:, ids], rigid_body_tangent(model, lin.free, lin.T, ids, pivot_G, q, q_t,
+                                                             balanced_loads)
 
 
 def joint_geometric_stiffness(model, T, f=None):

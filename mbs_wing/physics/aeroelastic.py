@@ -84,23 +84,32 @@ class CoupledLinearSystem:
             columns = np.vstack([np.zeros_like(s.rigid_motions), -(s.rigid_stiffness + self.K_steady @ s.rigid_motions)])
         return replace(self, A=A, E=E, rigid_position_columns=columns)
 
+    def position_columns(self, rigid_ids):
+        """(rows of A, k) A's position columns on the rigid-body motions rigid_ids
+        (rigid_body_motions' column numbers, structure.rigid_motion_ids), exact
+        (rigid_position_columns), or None for a system without them all."""
+        s = self.structure
+        ids = tuple(getattr(s, "rigid_motion_ids", ()))
+        if self.rigid_position_columns is None or not set(rigid_ids) <= set(ids):
+            return None
+        return self.rigid_position_columns[:, [ids.index(i) for i in rigid_ids]]
+
     def in_coordinates(self, T, rigid_ids=()):
         """(A, E) in structural coordinates q = T r (n, m): W^T A W, W^T E W with W = diag(T, T, I).
-        rigid_ids: for T's first columns, the rigid-body motions they are (rigid_body_motions'
-        column numbers, structure.rigid_motion_ids): their position columns then come from
-        rigid_position_columns, exact."""
+        rigid_ids: for T's first columns, the rigid-body motions they are (position_columns):
+        their position columns then come from rigid_position_columns, exact."""
         n = self.n_q
         na = self.A.shape[0] - 2 * n
         W = sl.block_diag(T, T, np.eye(na))
         A, E = W.T @ self.A @ W, W.T @ self.E @ W
-        s = self.structure
-        if rigid_ids and self.rigid_position_columns is not None and set(rigid_ids) <= set(getattr(s, "rigid_motion_ids", ())):
-            picked = [s.rigid_motion_ids.index(i) for i in rigid_ids]
+        columns = self.position_columns(rigid_ids) if rigid_ids else None
+        if columns is not None:
             k = len(rigid_ids)
-            scale = np.abs(s.rigid_motions).max()
-            if not np.allclose(T[:, :k], s.rigid_motions[:, picked], rtol=0.0, atol=1e-9 * scale):
+            s = self.structure
+            motions = s.rigid_motions[:, [s.rigid_motion_ids.index(i) for i in rigid_ids]]
+            if not np.allclose(T[:, :k], motions, rtol=0.0, atol=1e-9 * np.abs(motions).max()):
                 raise ValueError("in_coordinates: T's first columns are not the structure's rigid-body motions")
-            A[:, :k] = W.T @ self.rigid_position_columns[:, picked]
+            A[:, :k] = W.T @ columns
         return A, E
 
     def eigen(self, shift=0.1234, vectors=True, refine=False):
@@ -333,7 +342,6 @@ def linearise_coupled(coupling, state=None, structure=None, flow=None, load_map=
     steady_loads = None
     if coupling.steady_model is not None and getattr(model, "body_node", None) is not None:
         steady_loads = steady_load_vector(coupling, state)
-        model.mbs.systemData.SetODE2Coordinates(state.q, CFG.Current)
     if structure is not None and not frozen:
         lin = structure
     else:

@@ -382,13 +382,9 @@ class FreeFlight:
         return rigid_body_motions(model, q, r_body)[system.structure.free][:, list(self.rigid_motion_ids)]
 
     def rigid_position_columns(self, system):
-        """(rows of system.A, k) system.A's position columns on rigid_body_modes, exact (the
-        structure's from exact rigid motions, CoupledLinearSystem.rigid_position_columns), or
-        None for a system without them."""
-        s = system.structure
-        if system.rigid_position_columns is None or not set(self.rigid_motion_ids) <= set(getattr(s, "rigid_motion_ids", ())):
-            return None
-        return system.rigid_position_columns[:, [s.rigid_motion_ids.index(i) for i in self.rigid_motion_ids]]
+        """(rows of system.A, k) system.A's position columns on rigid_body_modes, exact
+        (CoupledLinearSystem.position_columns), or None for a system without them."""
+        return system.position_columns(self.rigid_motion_ids)
 
     @property
     def rigid_motion_ids(self):

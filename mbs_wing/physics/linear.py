@@ -214,7 +214,7 @@ def linearise_structure(model, include_loads=True, state=None, balanced_loads=No
 
 
 #: step of the exact rigid motions (rad, or m per metre of the model's extent): the elastic forces
-#: do not change along them (no strain), the loads' central difference is O(h^2)
+#: are turned exactly, the loads' central difference is O(h^2)
 RIGID_MOTION_STEP = 1e-3
 
 
